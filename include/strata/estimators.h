@@ -1,0 +1,90 @@
+// Estimators of a stack's BSDF f(wi, wo) and of its albedo.
+//
+// Convention: wi points toward the light, wo toward the viewer, both away
+// from the surface (+z is the top of the stack). f is per steradian with no
+// cosine, delta lobes excluded; radiance transport.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "strata/diagnostics.h"
+#include "strata/rng.h"
+#include "strata/stack.h"
+#include "strata/walk.h"
+
+namespace strata {
+
+enum class Method { Uni, Bdpt, BdptNaive };
+std::string_view method_name(Method m);
+std::optional<Method> parse_method(std::string_view name);
+
+/// One unbiased unidirectional sample of f(wi, wo). The walk starts from
+/// `wo` in Radiance mode and connects to `wi` by next-event estimation
+/// through the exit interface, combined by MIS with the walk's own directions.
+Spectrum eval_uni(const Stack& stack, const Vec3& wi, const Vec3& wo, Rng& rng,
+                  const WalkOptions& opt = {}, Diagnostics* diag = nullptr);
+
+/// The same estimate from an explicit start direction and transport mode:
+/// Radiance from wo toward wi, or Importance from wi toward wo. Both estimate
+/// the same radiance-convention f(wi, wo); tests check that they agree.
+Spectrum eval_walk(const Stack& stack, const Vec3& w_start, const Vec3& w_target, TransportMode mode,
+                   Rng& rng, const WalkOptions& opt = {}, Diagnostics* diag = nullptr);
+
+/// One sample of f by the bidirectional estimator (issue 3): camera and
+/// light subpaths joined by every connection, balance-heuristic weights in
+/// O(n_i n_o). eval_bdpt_naive computes the same weights in O(n^3) (oracle).
+Spectrum eval_bdpt(const Stack& stack, const Vec3& wi, const Vec3& wo, Rng& rng, const WalkOptions& opt = {},
+                   Diagnostics* diag = nullptr);
+Spectrum eval_bdpt_naive(const Stack& stack, const Vec3& wi, const Vec3& wo, Rng& rng,
+                         const WalkOptions& opt = {}, Diagnostics* diag = nullptr);
+
+/// One sample of f with the chosen method.
+Spectrum eval_sample(Method method, const Stack& stack, const Vec3& wi, const Vec3& wo, Rng& rng,
+                     const WalkOptions& opt = {}, Diagnostics* diag = nullptr);
+
+/// A walk that scatters through the stack until it leaves it.
+struct ScatteredDirection {
+    Vec3 w;           ///< exit direction, pointing away from the stack
+    Spectrum weight;  ///< f |cos| / p along the walk (unbiased)
+    bool delta = false;  ///< every vertex of the walk was specular
+};
+/// Trace a walk entering along -w_start in the given mode. Radiance mode
+/// from wo samples incident directions wi (a renderer's BSDF sampling);
+/// Importance mode from wi follows the light (albedo).
+std::optional<ScatteredDirection> scatter_walk(const Stack& stack, const Vec3& w_start, TransportMode mode,
+                                               Rng& rng, const WalkOptions& opt = {}, Diagnostics* diag = nullptr);
+
+/// A Monte Carlo mean with its standard error.
+struct Estimate {
+    Spectrum mean{0.0}, stderr_{0.0};
+    std::uint64_t samples = 0;
+    double seconds = 0;
+    Diagnostics diag;
+};
+
+/// Progress callback: fraction done in [0, 1]. Called from one thread.
+using ProgressFn = void (*)(double fraction, void* user);
+struct RunOptions {
+    std::uint64_t samples = 1 << 16;
+    std::uint64_t seed = 1;
+    Method method = Method::Uni;
+    WalkOptions walk;
+    ProgressFn progress = nullptr;
+    void* progress_user = nullptr;
+};
+
+/// Average of `samples` eval samples, in parallel. The result depends on the
+/// seed only, not on the number of threads.
+Estimate estimate_eval(const Stack& stack, const Vec3& wi, const Vec3& wo, const RunOptions& opt);
+
+struct AlbedoEstimate {
+    Estimate R, T;  ///< reflected and transmitted fractions, delta parts included
+};
+/// Fractions of light arriving from wi (pointing toward the light) that leave
+/// the top (R) and the bottom (T).
+AlbedoEstimate estimate_albedo(const Stack& stack, const Vec3& wi, const RunOptions& opt);
+
+}  // namespace strata

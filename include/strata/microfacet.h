@@ -1,0 +1,48 @@
+// Microfacet normal distributions (GGX / Trowbridge-Reitz and Beckmann),
+// isotropic or anisotropic, with Smith shadowing-masking and visible-normal
+// sampling. All directions are in the interface's local frame (normal +z).
+#pragma once
+
+#include "strata/vector.h"
+
+namespace strata {
+
+enum class Distribution { GGX, Beckmann };
+enum class Shadowing { HeightCorrelated, Separable };
+
+/// Roughness below this is treated as a perfectly smooth (delta) interface:
+/// such lobes are narrower than any double-precision evaluation can resolve.
+inline constexpr double kSmoothAlpha = 1e-4;
+
+class MicrofacetDistribution {
+public:
+    MicrofacetDistribution() = default;
+    MicrofacetDistribution(Distribution type, double alpha_x, double alpha_y, Shadowing shadowing)
+        : type_(type), ax_(alpha_x), ay_(alpha_y), shadowing_(shadowing) {}
+
+    bool smooth() const { return ax_ < kSmoothAlpha && ay_ < kSmoothAlpha; }
+    double alpha_x() const { return ax_; }
+    double alpha_y() const { return ay_; }
+    Distribution type() const { return type_; }
+    Shadowing shadowing() const { return shadowing_; }
+
+    /// Normal distribution D(m), normalised so that the integral of D(m) m.z dm is 1.
+    double D(const Vec3& m) const;
+    /// Smith's auxiliary function Lambda(w).
+    double Lambda(const Vec3& w) const;
+    double G1(const Vec3& w) const { return 1.0 / (1.0 + Lambda(w)); }
+    /// Shadowing-masking of the pair (height-correlated or separable).
+    double G(const Vec3& wo, const Vec3& wi) const;
+    /// Density of visible normals seen from w: G1(w) max(0, w.m) D(m) / |w.z|.
+    double D_visible(const Vec3& w, const Vec3& m) const;
+    /// Sample a normal from D_visible(w, .) (w may lie in either hemisphere;
+    /// the returned m always has m.z > 0).
+    Vec3 sample_visible(const Vec3& w, double u1, double u2) const;
+
+private:
+    Distribution type_ = Distribution::GGX;
+    double ax_ = 0, ay_ = 0;
+    Shadowing shadowing_ = Shadowing::HeightCorrelated;
+};
+
+}  // namespace strata

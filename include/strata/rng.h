@@ -1,0 +1,40 @@
+// PCG32 random number generator (O'Neill 2014): small state, fast, and
+// independent streams, so every thread and every chunk owns its own generator.
+#pragma once
+
+#include <cstdint>
+
+namespace strata {
+
+class Rng {
+public:
+    explicit Rng(std::uint64_t seed = 0x853c49e6748fea9bULL, std::uint64_t stream = 0xda3e39cb94b95bdbULL) {
+        seed_stream(seed, stream);
+    }
+    void seed_stream(std::uint64_t seed, std::uint64_t stream) {
+        state_ = 0;
+        inc_ = (stream << 1u) | 1u;
+        next_u32();
+        state_ += seed;
+        next_u32();
+    }
+    std::uint32_t next_u32() {
+        const std::uint64_t old = state_;
+        state_ = old * 6364136223846793005ULL + inc_;
+        const auto xorshifted = static_cast<std::uint32_t>(((old >> 18u) ^ old) >> 27u);
+        const auto rot = static_cast<std::uint32_t>(old >> 59u);
+        return (xorshifted >> rot) | (xorshifted << ((~rot + 1u) & 31u));
+    }
+    /// Uniform double in [0, 1) with 53 random bits.
+    double next() {
+        const std::uint64_t hi = next_u32() >> 5;   // 27 bits
+        const std::uint64_t lo = next_u32() >> 6;   // 26 bits
+        return double((hi << 26) | lo) * (1.0 / 9007199254740992.0);
+    }
+    double operator()() { return next(); }
+
+private:
+    std::uint64_t state_ = 0, inc_ = 1;
+};
+
+}  // namespace strata

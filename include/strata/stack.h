@@ -1,0 +1,81 @@
+// A layered stack: interfaces top to bottom, separated by homogeneous slabs.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "strata/interfaces.h"
+#include "strata/medium.h"
+
+namespace strata {
+
+/// Plain parameters of one interface, before the adjacent IORs are known.
+struct InterfaceDesc {
+    enum class Kind { Dielectric, Conductor, Diffuse };
+    Kind kind = Kind::Dielectric;
+    Distribution distribution = Distribution::GGX;
+    Shadowing shadowing = Shadowing::HeightCorrelated;
+    double alpha_x = 0, alpha_y = 0;
+    // Conductor: absolute complex IOR, or a normal-incidence reflectance.
+    Spectrum eta{1.0}, k{0.0};
+    bool conductor_from_reflectance = false;
+    // Conductor (with conductor_from_reflectance) and diffuse.
+    Spectrum reflectance{1.0};
+};
+
+/// Everything needed to build a Stack; what a material file describes.
+struct StackDesc {
+    std::string name;
+    double top_ior = 1.0, bottom_ior = 1.0;
+    std::vector<InterfaceDesc> interfaces;  ///< n >= 1, top to bottom
+    std::vector<Slab> slabs;                ///< n - 1; slab k lies below interface k
+};
+
+/// A validated, immutable stack, safe to share between threads.
+/// Depth z is 0 at the top interface and decreases downward (+z is up).
+class Stack {
+public:
+    /// Throws std::invalid_argument on a structurally invalid description
+    /// (material_io reports the same problems with JSON key paths first).
+    explicit Stack(const StackDesc& desc);
+
+    int num_interfaces() const { return int(interfaces_.size()); }
+    int num_slabs() const { return int(slabs_.size()); }
+    const Interface& interface(int i) const { return interfaces_[std::size_t(i)]; }
+    const Slab& slab(int k) const { return slabs_[std::size_t(k)]; }
+    const StackDesc& desc() const { return desc_; }
+    const std::string& name() const { return desc_.name; }
+    double top_ior() const { return desc_.top_ior; }
+    double bottom_ior() const { return desc_.bottom_ior; }
+
+    /// Depth of interface i.
+    double depth(int i) const { return depth_[std::size_t(i)]; }
+    /// True when light can leave through the bottom (last interface a
+    /// dielectric and no semi-infinite slab).
+    bool transmissive() const { return transmissive_; }
+    /// Slabs joined by index-matched interfaces form one region, crossed by a
+    /// single free flight. Connections (NEE, bidirectional) stay in a region.
+    int region(int slab) const { return region_[std::size_t(slab)]; }
+    /// The non-index-matched (or outer) interfaces bounding a slab's region.
+    int region_top_interface(int slab) const { return region_top_[std::size_t(slab)]; }
+    int region_bottom_interface(int slab) const { return region_bottom_[std::size_t(slab)]; }
+    /// Index of the slab on the given side (+1 above, -1 below) of interface
+    /// i, or -1 for an exterior.
+    int slab_above(int i) const { return i - 1; }
+    int slab_below(int i) const { return i < num_slabs() ? i : -1; }
+    /// Per-channel optical depth from the top down to depth z inside slab k.
+    Spectrum optical_depth(int slab, double z) const;
+    /// Transmittance between two depths of one region along a direction with |cos| = mu.
+    Spectrum transmittance(int slab_a, double z_a, int slab_b, double z_b, double abs_cos) const;
+
+private:
+    StackDesc desc_;
+    std::vector<Interface> interfaces_;
+    std::vector<Slab> slabs_;
+    std::vector<double> depth_;
+    std::vector<int> region_, region_top_, region_bottom_;
+    std::vector<Spectrum> tau_top_;  ///< optical depth at the top of each slab
+    bool transmissive_ = false;
+};
+
+}  // namespace strata

@@ -1,0 +1,52 @@
+// The position-free random walk: depths and directions, no positions.
+// Its pieces (free flight, vertex sampling, connection transmittance) are
+// shared by every estimator.
+#pragma once
+
+#include <cstdint>
+
+#include "strata/diagnostics.h"
+#include "strata/rng.h"
+#include "strata/stack.h"
+
+namespace strata {
+
+/// Walk controls. Russian roulette is always on (unbiased). max_depth is an
+/// optional, biased cap (0 = off); safety_cap bounds the work of one walk and
+/// is counted in Diagnostics whenever it triggers.
+struct WalkOptions {
+    int max_depth = 0;
+    std::uint32_t safety_cap = 1u << 20;
+};
+
+/// Outcome of one free flight from depth z in slab `slab` along propagation direction d.
+struct Flight {
+    enum class Kind { Scatter, Interface, Lost } kind = Kind::Lost;
+    int slab = -1;       ///< slab of a scattering vertex
+    int interface = -1;  ///< interface reached
+    double z = 0;        ///< depth of the new vertex
+    Spectrum weight{0.0};  ///< integrand / pdf, per channel (albedo included at a scatter)
+    double pdf = 0;        ///< depth density (scatter) or discrete probability (interface)
+};
+
+/// Sample the next vertex along d. Chromatic extinction uses one-sample
+/// spectral MIS: a channel is picked uniformly and the density is the average
+/// over channels, so every channel is estimated without bias.
+Flight sample_flight(const Stack& stack, int slab, double z, const Vec3& d, Rng& rng);
+
+/// The density sample_flight() would give to the move from (slab_a, z_a) to
+/// (slab_b, z_b) along d: a depth density if `to_interface` is false, the
+/// probability of reaching the interface at z_b otherwise. Both depths must be
+/// in one region, with z_b ahead of z_a along d.
+double flight_pdf(const Stack& stack, int slab_a, double z_a, int slab_b, double z_b, const Vec3& d,
+                  bool to_interface);
+
+/// The slab a direction leaving interface i enters (-1 for an exterior).
+inline int slab_toward(const Stack& stack, int i, const Vec3& d) {
+    return d.z > 0 ? stack.slab_above(i) : stack.slab_below(i);
+}
+
+/// Russian roulette on the throughput; returns false when the walk dies.
+bool russian_roulette(Spectrum& beta, int depth, Rng& rng);
+
+}  // namespace strata

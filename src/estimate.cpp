@@ -1,0 +1,135 @@
+// Parallel Monte Carlo drivers. Work is cut into fixed chunks, each with its
+// own PCG32 stream, and the chunk results are merged in chunk order, so the
+// answer depends on the seed alone, never on the thread count.
+#include <atomic>
+#include <chrono>
+#include <mutex>
+#include <vector>
+
+#include <tbb/parallel_for.h>
+
+#include "strata/estimators.h"
+
+namespace strata {
+
+std::string_view method_name(Method m) {
+    switch (m) {
+        case Method::Uni: return "uni";
+        case Method::Bdpt: return "bdpt";
+        case Method::BdptNaive: return "bdpt-naive";
+    }
+    return "uni";
+}
+
+std::optional<Method> parse_method(std::string_view name) {
+    // The bidirectional methods are accepted once their estimator has landed.
+    for (Method m : {Method::Uni})
+        if (method_name(m) == name) return m;
+    return std::nullopt;
+}
+
+namespace {
+
+constexpr std::uint64_t kChunk = 1024;
+
+// Running mean and sum of squared deviations (Welford), mergeable (Chan et al.).
+struct Moments {
+    std::uint64_t n = 0;
+    Spectrum mean{0.0}, m2{0.0};
+    void add(const Spectrum& x) {
+        ++n;
+        const Spectrum delta = x - mean;
+        mean += delta / double(n);
+        m2 += delta * (x - mean);
+    }
+    void merge(const Moments& o) {
+        if (o.n == 0) return;
+        const double na = double(n), nb = double(o.n), nt = na + nb;
+        const Spectrum delta = o.mean - mean;
+        mean += delta * (nb / nt);
+        m2 += o.m2 + delta * delta * (na * nb / nt);
+        n += o.n;
+    }
+    Spectrum standard_error() const {
+        if (n < 2) return Spectrum(0.0);
+        return sqrt(m2 / (double(n) * double(n - 1)));
+    }
+};
+
+struct ChunkResult {
+    Moments a, b;
+    Diagnostics diag;
+};
+
+template <class Body>
+std::vector<ChunkResult> run_chunks(const RunOptions& opt, Body body) {
+    const std::uint64_t chunks = (opt.samples + kChunk - 1) / kChunk;
+    std::vector<ChunkResult> results(chunks);
+    std::atomic<std::uint64_t> done{0};
+    std::mutex progress_mutex;
+    tbb::parallel_for(std::uint64_t(0), chunks, [&](std::uint64_t c) {
+        Rng rng(opt.seed, c);
+        const std::uint64_t begin = c * kChunk, end = std::min(opt.samples, begin + kChunk);
+        for (std::uint64_t i = begin; i < end; ++i) body(rng, results[c]);
+        const std::uint64_t finished = ++done;
+        if (opt.progress) {
+            std::unique_lock lock(progress_mutex, std::try_to_lock);
+            if (lock.owns_lock()) opt.progress(double(finished) / double(chunks), opt.progress_user);
+        }
+    });
+    return results;
+}
+
+Estimate finish(const Moments& m, const Diagnostics& diag, double seconds) {
+    Estimate e;
+    e.mean = m.mean;
+    e.stderr_ = m.standard_error();
+    e.samples = m.n;
+    e.seconds = seconds;
+    e.diag = diag;
+    return e;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+Spectrum eval_sample(Method method, const Stack& stack, const Vec3& wi, const Vec3& wo, Rng& rng,
+                     const WalkOptions& opt, Diagnostics* diag) {
+    switch (method) {
+        case Method::Uni: return eval_uni(stack, wi, wo, rng, opt, diag);
+        case Method::Bdpt: return eval_bdpt(stack, wi, wo, rng, opt, diag);
+        case Method::BdptNaive: return eval_bdpt_naive(stack, wi, wo, rng, opt, diag);
+    }
+    return Spectrum(0.0);
+}
+
+Estimate estimate_eval(const Stack& stack, const Vec3& wi, const Vec3& wo, const RunOptions& opt) {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto results = run_chunks(opt, [&](Rng& rng, ChunkResult& r) {
+        r.a.add(eval_sample(opt.method, stack, wi, wo, rng, opt.walk, &r.diag));
+    });
+    Moments m;
+    Diagnostics diag;
+    for (const auto& r : results) { m.merge(r.a); diag += r.diag; }
+    return finish(m, diag, seconds_since(t0));
+}
+
+AlbedoEstimate estimate_albedo(const Stack& stack, const Vec3& wi, const RunOptions& opt) {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto results = run_chunks(opt, [&](Rng& rng, ChunkResult& r) {
+        const auto s = scatter_walk(stack, wi, TransportMode::Importance, rng, opt.walk, &r.diag);
+        const bool up = s && s->w.z > 0, down = s && s->w.z < 0;
+        r.a.add(up ? s->weight : Spectrum(0.0));
+        r.b.add(down ? s->weight : Spectrum(0.0));
+    });
+    Moments mr, mt;
+    Diagnostics diag;
+    for (const auto& r : results) { mr.merge(r.a); mt.merge(r.b); diag += r.diag; }
+    const double secs = seconds_since(t0);
+    return {finish(mr, diag, secs), finish(mt, diag, secs)};
+}
+
+}  // namespace strata

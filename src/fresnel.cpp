@@ -1,0 +1,69 @@
+#include "strata/fresnel.h"
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <limits>
+
+namespace strata {
+
+double fresnel_dielectric(double cos_i, double eta) {
+    cos_i = std::clamp(cos_i, -1.0, 1.0);
+    if (cos_i < 0) { eta = 1.0 / eta; cos_i = -cos_i; }
+    if (eta == 1.0) return 0.0;
+    const double sin2_t = (1.0 - cos_i * cos_i) / (eta * eta);
+    if (sin2_t >= 1.0) return 1.0;
+    const double cos_t = std::sqrt(1.0 - sin2_t);
+    const double r_par = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
+    const double r_perp = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
+    return 0.5 * (r_par * r_par + r_perp * r_perp);
+}
+
+double fresnel_conductor(double cos_i, double eta, double k) {
+    if (!(eta < std::numeric_limits<double>::infinity())) return 1.0;
+    cos_i = std::clamp(std::abs(cos_i), 0.0, 1.0);
+    const std::complex<double> n(eta, k);
+    const double sin2_i = 1.0 - cos_i * cos_i;
+    const std::complex<double> cos_t = std::sqrt(1.0 - sin2_i / (n * n));
+    const std::complex<double> r_par = (n * cos_i - cos_t) / (n * cos_i + cos_t);
+    const std::complex<double> r_perp = (cos_i - n * cos_t) / (cos_i + n * cos_t);
+    const double F = 0.5 * (std::norm(r_par) + std::norm(r_perp));
+    return std::clamp(F, 0.0, 1.0);
+}
+
+Spectrum fresnel_conductor(double cos_i, const Spectrum& eta, const Spectrum& k) {
+    Spectrum r;
+    for (std::size_t c = 0; c < Spectrum::size(); ++c) r[c] = fresnel_conductor(cos_i, eta[c], k[c]);
+    return r;
+}
+
+double ior_from_reflectance(double r) {
+    r = std::clamp(r, 0.0, 1.0);
+    if (r >= 1.0) return std::numeric_limits<double>::infinity();
+    const double s = std::sqrt(r);
+    return (1.0 + s) / (1.0 - s);
+}
+
+std::optional<Vec3> refract(const Vec3& w, const Vec3& n, double eta) {
+    const double cos_i = dot(n, w);
+    const double sin2_i = std::max(0.0, 1.0 - cos_i * cos_i);
+    const double sin2_t = sin2_i / (eta * eta);
+    if (sin2_t >= 1.0) return std::nullopt;
+    const double cos_t = std::sqrt(1.0 - sin2_t);
+    return -w / eta + n * (cos_i / eta - cos_t);
+}
+
+double fresnel_diffuse_reflectance(double eta) {
+    // 2 * int_0^1 F(mu) mu dmu by composite Simpson on a fine grid; the
+    // integrand has a kink at the critical angle, so use many intervals.
+    constexpr int kN = 20000;
+    double sum = 0;
+    for (int i = 0; i <= kN; ++i) {
+        const double mu = double(i) / kN;
+        const double w = (i == 0 || i == kN) ? 1 : (i % 2 ? 4 : 2);
+        sum += w * fresnel_dielectric(mu, eta) * mu;
+    }
+    return 2.0 * sum / (3.0 * kN);
+}
+
+}  // namespace strata

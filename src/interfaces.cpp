@@ -1,0 +1,174 @@
+#include "strata/interfaces.h"
+
+#include <cmath>
+
+#include "strata/constants.h"
+#include "strata/fresnel.h"
+#include "strata/sampling.h"
+
+namespace strata {
+
+namespace {
+constexpr double sqr(double x) { return x * x; }
+bool same_side(const Vec3& a, const Vec3& b) { return a.z * b.z > 0; }
+
+// Probability of choosing reflection among the allowed lobes, given F.
+struct LobeChoice {
+    double pr, pt;
+    double p_reflect() const { return pr / (pr + pt); }
+    bool none() const { return pr + pt <= 0; }
+};
+LobeChoice choose(double F, Lobes lobes) {
+    return {has(lobes, Lobes::Reflection) ? F : 0.0, has(lobes, Lobes::Transmission) ? 1.0 - F : 0.0};
+}
+
+// Generalised half vector of a reflection or refraction pair, oriented to +z;
+// empty when the configuration is degenerate or back-facing.
+std::optional<Vec3> half_vector(const Vec3& wo, const Vec3& wi, double etap) {
+    Vec3 wm = wi * etap + wo;
+    const double len2 = dot(wm, wm);
+    if (len2 == 0 || !std::isfinite(len2)) return std::nullopt;
+    wm = wm / std::sqrt(len2);
+    if (wm.z < 0) wm = -wm;
+    if (dot(wm, wi) * wi.z < 0 || dot(wm, wo) * wo.z < 0) return std::nullopt;
+    return wm;
+}
+}  // namespace
+
+// ---------------------------------------------------------------- dielectric
+
+Spectrum DielectricInterface::f(const Vec3& wo, const Vec3& wi, TransportMode mode) const {
+    if (delta() || wo.z == 0 || wi.z == 0) return Spectrum(0.0);
+    const double eta = eta_for(wo);  // relative IOR seen from wo's side
+    const bool reflect = same_side(wo, wi);
+    const double etap = reflect ? 1.0 : eta;
+    const auto wm = half_vector(wo, wi, etap);
+    if (!wm) return Spectrum(0.0);
+    const double F = fresnel_dielectric(std::abs(dot(wo, *wm)), eta);
+    const double D = distrib_.D(*wm), G = distrib_.G(wo, wi);
+    if (reflect) return Spectrum(D * G * F / std::abs(4.0 * wi.z * wo.z));
+    const double denom = sqr(dot(wi, *wm) + dot(wo, *wm) / etap) * wi.z * wo.z;
+    double ft = D * G * (1.0 - F) * std::abs(dot(wi, *wm) * dot(wo, *wm) / denom);
+    // Radiance is compressed into the denser side: f carries (eta_o/eta_i)^2.
+    if (mode == TransportMode::Radiance) ft /= sqr(etap);
+    return Spectrum(ft);
+}
+
+double DielectricInterface::pdf(const Vec3& wo, const Vec3& wi, Lobes lobes) const {
+    if (delta() || wo.z == 0 || wi.z == 0) return 0;
+    const double eta = eta_for(wo);
+    const bool reflect = same_side(wo, wi);
+    if (!has(lobes, reflect ? Lobes::Reflection : Lobes::Transmission)) return 0;
+    const double etap = reflect ? 1.0 : eta;
+    const auto wm = half_vector(wo, wi, etap);
+    if (!wm) return 0;
+    const auto c = choose(fresnel_dielectric(std::abs(dot(wo, *wm)), eta), lobes);
+    if (c.none()) return 0;
+    const double dvis = distrib_.D_visible(wo, *wm);
+    if (reflect) return dvis / (4.0 * std::abs(dot(wo, *wm))) * c.p_reflect();
+    const double dwm_dwi = std::abs(dot(wi, *wm)) / sqr(dot(wi, *wm) + dot(wo, *wm) / etap);
+    return dvis * dwm_dwi * (1.0 - c.p_reflect());
+}
+
+std::optional<InterfaceSample> DielectricInterface::sample(const Vec3& wo, double uc, double u1, double u2,
+                                                           TransportMode mode, Lobes lobes) const {
+    if (wo.z == 0) return std::nullopt;
+    const double eta = eta_for(wo);
+    if (index_matched()) {
+        if (!has(lobes, Lobes::Transmission)) return std::nullopt;
+        return InterfaceSample{-wo, Spectrum(1.0 / std::abs(wo.z)), 1.0, true};
+    }
+    if (distrib_.smooth()) {
+        const double F = fresnel_dielectric(std::abs(wo.z), eta);
+        const auto c = choose(F, lobes);
+        if (c.none()) return std::nullopt;
+        if (uc < c.p_reflect()) {
+            const Vec3 wi(-wo.x, -wo.y, wo.z);
+            return InterfaceSample{wi, Spectrum(F / std::abs(wi.z)), c.p_reflect(), true};
+        }
+        const Vec3 n(0, 0, wo.z > 0 ? 1.0 : -1.0);
+        const auto wi = refract(wo, n, eta);
+        if (!wi || wi->z == 0) return std::nullopt;
+        double ft = (1.0 - F) / std::abs(wi->z);
+        if (mode == TransportMode::Radiance) ft /= sqr(eta);
+        return InterfaceSample{*wi, Spectrum(ft), 1.0 - c.p_reflect(), true};
+    }
+    const Vec3 wm = distrib_.sample_visible(wo, u1, u2);
+    const double cos_om = dot(wo, wm);
+    const double F = fresnel_dielectric(std::abs(cos_om), eta);
+    const auto c = choose(F, lobes);
+    if (c.none()) return std::nullopt;
+    const double dvis = distrib_.D_visible(wo, wm);
+    if (uc < c.p_reflect()) {
+        const Vec3 wi = reflect(wo, wm);
+        if (!same_side(wo, wi)) return std::nullopt;
+        const double pdf = dvis / (4.0 * std::abs(cos_om)) * c.p_reflect();
+        const Spectrum f(distrib_.D(wm) * distrib_.G(wo, wi) * F / std::abs(4.0 * wi.z * wo.z));
+        return InterfaceSample{wi, f, pdf, false};
+    }
+    const Vec3 n = cos_om > 0 ? wm : -wm;
+    const auto wi = refract(wo, n, eta);
+    if (!wi || same_side(wo, *wi) || wi->z == 0) return std::nullopt;
+    const double denom = sqr(dot(*wi, wm) + cos_om / eta);
+    const double pdf = dvis * std::abs(dot(*wi, wm)) / denom * (1.0 - c.p_reflect());
+    double ft = distrib_.D(wm) * distrib_.G(wo, *wi) * (1.0 - F) *
+                std::abs(dot(*wi, wm) * cos_om / (denom * wi->z * wo.z));
+    if (mode == TransportMode::Radiance) ft /= sqr(eta);
+    return InterfaceSample{*wi, Spectrum(ft), pdf, false};
+}
+
+// ----------------------------------------------------------------- conductor
+
+Spectrum ConductorInterface::fresnel(double cos_i) const { return fresnel_conductor(cos_i, eta_, k_); }
+
+Spectrum ConductorInterface::f(const Vec3& wo, const Vec3& wi, TransportMode) const {
+    if (delta() || wo.z <= 0 || wi.z <= 0) return Spectrum(0.0);
+    const auto wm = half_vector(wo, wi, 1.0);
+    if (!wm) return Spectrum(0.0);
+    return fresnel(dot(wo, *wm)) * (distrib_.D(*wm) * distrib_.G(wo, wi) / (4.0 * wi.z * wo.z));
+}
+
+double ConductorInterface::pdf(const Vec3& wo, const Vec3& wi, Lobes lobes) const {
+    if (delta() || !has(lobes, Lobes::Reflection) || wo.z <= 0 || wi.z <= 0) return 0;
+    const auto wm = half_vector(wo, wi, 1.0);
+    if (!wm) return 0;
+    return distrib_.D_visible(wo, *wm) / (4.0 * std::abs(dot(wo, *wm)));
+}
+
+std::optional<InterfaceSample> ConductorInterface::sample(const Vec3& wo, double, double u1, double u2,
+                                                          TransportMode, Lobes lobes) const {
+    if (!has(lobes, Lobes::Reflection) || wo.z <= 0) return std::nullopt;
+    if (distrib_.smooth()) {
+        const Vec3 wi(-wo.x, -wo.y, wo.z);
+        return InterfaceSample{wi, fresnel(wo.z) / wi.z, 1.0, true};
+    }
+    const Vec3 wm = distrib_.sample_visible(wo, u1, u2);
+    const Vec3 wi = reflect(wo, wm);
+    if (wi.z <= 0) return std::nullopt;
+    const double cos_om = dot(wo, wm);
+    const double pdf = distrib_.D_visible(wo, wm) / (4.0 * std::abs(cos_om));
+    const Spectrum f = fresnel(cos_om) * (distrib_.D(wm) * distrib_.G(wo, wi) / (4.0 * wi.z * wo.z));
+    return InterfaceSample{wi, f, pdf, false};
+}
+
+// ---------------------------------------------------------------- lambertian
+
+Spectrum LambertianInterface::f(const Vec3& wo, const Vec3& wi, TransportMode) const {
+    if (wo.z <= 0 || wi.z <= 0) return Spectrum(0.0);
+    return reflectance_ * kInvPi;
+}
+
+double LambertianInterface::pdf(const Vec3& wo, const Vec3& wi, Lobes lobes) const {
+    if (!has(lobes, Lobes::Reflection) || wo.z <= 0 || wi.z <= 0) return 0;
+    return cosine_hemisphere_pdf(wi.z);
+}
+
+std::optional<InterfaceSample> LambertianInterface::sample(const Vec3& wo, double, double u1, double u2,
+                                                           TransportMode, Lobes lobes) const {
+    if (!has(lobes, Lobes::Reflection) || wo.z <= 0) return std::nullopt;
+    const Vec3 wi = sample_cosine_hemisphere(u1, u2);
+    if (wi.z <= 0) return std::nullopt;
+    return InterfaceSample{wi, reflectance_ * kInvPi, cosine_hemisphere_pdf(wi.z), false};
+}
+
+}  // namespace strata

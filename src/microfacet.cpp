@@ -1,0 +1,99 @@
+#include "strata/microfacet.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "strata/constants.h"
+#include "strata/sampling.h"
+
+namespace strata {
+
+namespace {
+constexpr double kSqrtPi = 1.7724538509055160;
+
+// Sample the x slope of the standard (alpha = 1) Beckmann distribution of
+// visible normals for a direction at angle theta from the normal, seen in
+// the x-z plane: density proportional to exp(-x^2) (cos - x sin) for
+// x < cot(theta). Inverts its closed-form CDF by safeguarded Newton steps.
+double sample_beckmann_slope_x(double cos_t, double sin_t, double u) {
+    if (sin_t < 1e-9) return erf_inv(2 * u - 1);
+    const double cot = cos_t / sin_t;
+    auto cdf = [&](double x) { return cos_t * 0.5 * kSqrtPi * (1 + std::erf(x)) + 0.5 * sin_t * std::exp(-x * x); };
+    const double target = u * cdf(cot);
+    double lo = -8.0, hi = std::min(cot, 8.0);
+    double x = std::clamp(erf_inv(2 * u - 1), lo, hi);
+    for (int it = 0; it < 60; ++it) {
+        const double c = cdf(x) - target;
+        if (c > 0) hi = x; else lo = x;
+        const double dens = std::exp(-x * x) * (cos_t - x * sin_t);
+        double next = dens > 0 ? x - c / dens : 0.5 * (lo + hi);
+        if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+        if (std::abs(next - x) < 1e-12 * std::max(1.0, std::abs(x))) return next;
+        x = next;
+    }
+    return x;
+}
+}  // namespace
+
+double MicrofacetDistribution::D(const Vec3& m) const {
+    if (m.z <= 0) return 0;
+    const double x = m.x / ax_, y = m.y / ay_, z2 = m.z * m.z;
+    if (type_ == Distribution::GGX) {
+        const double t = x * x + y * y + z2;
+        return 1.0 / (kPi * ax_ * ay_ * t * t);
+    }
+    return std::exp(-(x * x + y * y) / z2) / (kPi * ax_ * ay_ * z2 * z2);
+}
+
+double MicrofacetDistribution::Lambda(const Vec3& w) const {
+    const double z2 = w.z * w.z;
+    const double a2t2 = (ax_ * ax_ * w.x * w.x + ay_ * ay_ * w.y * w.y);  // alpha^2 tan^2 times z^2
+    if (a2t2 <= 0) return 0;
+    if (z2 == 0) return std::numeric_limits<double>::infinity();
+    if (type_ == Distribution::GGX) return 0.5 * (std::sqrt(1.0 + a2t2 / z2) - 1.0);
+    const double a = std::abs(w.z) / std::sqrt(a2t2);
+    if (a > 30) return 0;  // exp(-a^2) underflows; erf(a) == 1
+    return 0.5 * (std::erf(a) - 1.0) + std::exp(-a * a) / (2.0 * a * kSqrtPi);
+}
+
+double MicrofacetDistribution::G(const Vec3& wo, const Vec3& wi) const {
+    if (shadowing_ == Shadowing::HeightCorrelated) return 1.0 / (1.0 + Lambda(wo) + Lambda(wi));
+    return G1(wo) * G1(wi);
+}
+
+double MicrofacetDistribution::D_visible(const Vec3& w, const Vec3& m) const {
+    if (w.z == 0) return 0;
+    return G1(w) / std::abs(w.z) * D(m) * std::abs(dot(w, m));
+}
+
+Vec3 MicrofacetDistribution::sample_visible(const Vec3& w_in, double u1, double u2) const {
+    // Stretch to the alpha = 1 configuration, seen from the upper hemisphere.
+    Vec3 wh = normalize(Vec3(ax_ * w_in.x, ay_ * w_in.y, w_in.z));
+    if (wh.z < 0) wh = -wh;
+    Vec3 n;
+    if (type_ == Distribution::GGX) {
+        // Heitz 2018: sample the projected hemisphere of the stretched ellipsoid.
+        const double lensq = wh.x * wh.x + wh.y * wh.y;
+        const Vec3 t1 = lensq > 0 ? Vec3(-wh.y, wh.x, 0) / std::sqrt(lensq) : Vec3(1, 0, 0);
+        const Vec3 t2 = cross(wh, t1);
+        const double r = std::sqrt(u1), phi = kTwoPi * u2;
+        const double p1 = r * std::cos(phi);
+        double p2 = r * std::sin(phi);
+        const double s = 0.5 * (1.0 + wh.z);
+        p2 = (1.0 - s) * safe_sqrt(1.0 - p1 * p1) + s * p2;
+        n = t1 * p1 + t2 * p2 + wh * safe_sqrt(1.0 - p1 * p1 - p2 * p2);
+    } else {
+        // Heitz & d'Eon 2014: sample visible slopes for the stretched angle, rotate, unstretch below.
+        const double cos_t = std::clamp(wh.z, 0.0, 1.0);
+        const double sin_t = safe_sqrt(1.0 - cos_t * cos_t);
+        const double sx = sample_beckmann_slope_x(cos_t, sin_t, u1);
+        const double sy = erf_inv(2.0 * std::clamp(u2, 1e-12, 1.0 - 1e-12) - 1.0);
+        double cphi = 1, sphi = 0;
+        if (sin_t > 1e-12) { cphi = wh.x / sin_t; sphi = wh.y / sin_t; }
+        const double rx = cphi * sx - sphi * sy, ry = sphi * sx + cphi * sy;
+        n = normalize(Vec3(-rx, -ry, 1.0));
+    }
+    return normalize(Vec3(ax_ * n.x, ay_ * n.y, std::max(1e-12, n.z)));
+}
+
+}  // namespace strata

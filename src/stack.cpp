@@ -1,0 +1,95 @@
+#include "strata/stack.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "strata/fresnel.h"
+
+namespace strata {
+
+namespace {
+MicrofacetDistribution make_distribution(const InterfaceDesc& d) {
+    return MicrofacetDistribution(d.distribution, d.alpha_x, d.alpha_y, d.shadowing);
+}
+}  // namespace
+
+Stack::Stack(const StackDesc& desc) : desc_(desc) {
+    const std::size_t n = desc.interfaces.size();
+    if (n == 0) throw std::invalid_argument("a stack needs at least one interface");
+    if (desc.slabs.size() + 1 != n)
+        throw std::invalid_argument("a stack of " + std::to_string(n) + " interfaces needs " +
+                                    std::to_string(n - 1) + " slabs");
+    interfaces_.reserve(n);
+    slabs_ = desc.slabs;
+    for (std::size_t i = 0; i < n; ++i) {
+        const InterfaceDesc& d = desc.interfaces[i];
+        const double eta_above = i == 0 ? desc.top_ior : slabs_[i - 1].ior;
+        const double eta_below = i + 1 == n ? desc.bottom_ior : slabs_[i].ior;
+        switch (d.kind) {
+            case InterfaceDesc::Kind::Dielectric:
+                interfaces_.emplace_back(DielectricInterface(eta_above, eta_below, make_distribution(d)));
+                break;
+            case InterfaceDesc::Kind::Conductor: {
+                Spectrum eta = d.eta / eta_above, k = d.k / eta_above;
+                if (d.conductor_from_reflectance) {
+                    eta = map(d.reflectance, ior_from_reflectance);
+                    k = Spectrum(0.0);
+                }
+                interfaces_.emplace_back(ConductorInterface(eta, k, make_distribution(d)));
+                break;
+            }
+            case InterfaceDesc::Kind::Diffuse:
+                interfaces_.emplace_back(LambertianInterface(d.reflectance));
+                break;
+        }
+        if (interfaces_.back().opaque() && i + 1 != n)
+            throw std::invalid_argument("interface " + std::to_string(i) + " is opaque but not the last layer");
+    }
+    for (std::size_t k = 0; k + 1 < slabs_.size(); ++k)
+        if (slabs_[k].infinite())
+            throw std::invalid_argument("slab " + std::to_string(k) + " is semi-infinite but not the last slab");
+
+    depth_.resize(n);
+    depth_[0] = 0;
+    for (std::size_t i = 1; i < n; ++i) depth_[i] = depth_[i - 1] - slabs_[i - 1].thickness;
+
+    const std::size_t m = slabs_.size();
+    region_.resize(m);
+    region_top_.resize(m);
+    region_bottom_.resize(m);
+    tau_top_.resize(m);
+    for (std::size_t k = 0; k < m; ++k) {
+        const bool joined = k > 0 && interfaces_[k].index_matched();
+        region_[k] = joined ? region_[k - 1] : (k == 0 ? 0 : region_[k - 1] + 1);
+        region_top_[k] = joined ? region_top_[k - 1] : int(k);
+        tau_top_[k] = k == 0 ? Spectrum(0.0) : tau_top_[k - 1] + slabs_[k - 1].sigma_t * slabs_[k - 1].thickness;
+    }
+    for (std::size_t k = m; k-- > 0;) {
+        const bool joined = k + 1 < m && interfaces_[k + 1].index_matched();
+        region_bottom_[k] = joined ? region_bottom_[k + 1] : int(k + 1);
+    }
+    const bool semi_infinite = m > 0 && slabs_.back().infinite();
+    transmissive_ = !interfaces_.back().opaque() && !semi_infinite;
+}
+
+Spectrum Stack::optical_depth(int slab, double z) const {
+    const Slab& s = slabs_[std::size_t(slab)];
+    const double into = depth_[std::size_t(slab)] - z;
+    Spectrum tau = tau_top_[std::size_t(slab)];
+    for (std::size_t c = 0; c < Spectrum::size(); ++c)
+        if (s.sigma_t[c] > 0) tau[c] += s.sigma_t[c] * into;
+    return tau;
+}
+
+Spectrum Stack::transmittance(int slab_a, double z_a, int slab_b, double z_b, double abs_cos) const {
+    const Spectrum ta = optical_depth(slab_a, z_a), tb = optical_depth(slab_b, z_b);
+    Spectrum tr;
+    for (std::size_t c = 0; c < Spectrum::size(); ++c) {
+        const double dt = std::abs(ta[c] - tb[c]);
+        tr[c] = dt == 0 ? 1.0 : (abs_cos > 0 ? std::exp(-dt / abs_cos) : 0.0);
+    }
+    return tr;
+}
+
+}  // namespace strata

@@ -1,0 +1,118 @@
+#include "strata/walk.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace strata {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+bool achromatic(const Spectrum& s) {
+    for (std::size_t c = 1; c < Spectrum::size(); ++c)
+        if (s[c] != s[0]) return false;
+    return true;
+}
+
+// Per-channel transmittance over a depth segment of length `seg` at |cos| mu.
+Spectrum segment_transmittance(const Slab& s, double seg, double mu) {
+    Spectrum tr;
+    for (std::size_t c = 0; c < Spectrum::size(); ++c) tr[c] = s.sigma_t[c] > 0 ? std::exp(-s.sigma_t[c] * seg / mu) : 1.0;
+    return tr;
+}
+
+// The spectral-MIS probability of crossing a segment, and the density of
+// scattering at its end (per unit depth): averages over the channels.
+double pass_probability(const Slab& s, double seg, double mu) {
+    return s.clear() ? 1.0 : segment_transmittance(s, seg, mu).average();
+}
+double scatter_density(const Slab& s, double seg, double mu) {
+    return (s.sigma_t * segment_transmittance(s, seg, mu)).average() / mu;
+}
+
+// Next slab along d after crossing interface i (interior index-matched only).
+int next_slab(int slab, const Vec3& d) { return d.z < 0 ? slab + 1 : slab - 1; }
+int boundary_interface(int slab, const Vec3& d) { return d.z < 0 ? slab + 1 : slab; }
+bool crosses_freely(const Stack& stack, int i) {
+    return i > 0 && i + 1 < stack.num_interfaces() && stack.interface(i).index_matched();
+}
+}  // namespace
+
+Flight sample_flight(const Stack& stack, int slab, double z, const Vec3& d, Rng& rng) {
+    Flight fl;
+    const double mu = std::abs(d.z);
+    if (!(mu > 0) || slab < 0) return fl;  // horizontal: measure zero, contributes nothing
+    fl.weight = Spectrum(1.0);
+    fl.pdf = 1.0;
+    for (;;) {
+        const Slab& s = stack.slab(slab);
+        const int b = boundary_interface(slab, d);
+        const double zb = stack.depth(b);
+        const double seg = std::abs(z - zb);
+        if (!s.clear()) {
+            const std::size_t c = achromatic(s.sigma_t) ? 0 : std::min<std::size_t>(Spectrum::size() - 1, std::size_t(rng.next() * double(Spectrum::size())));
+            const double sig = s.sigma_t[c];
+            const double t = sig > 0 ? -std::log1p(-rng.next()) * mu / sig : kInf;
+            if (t < seg) {
+                const Spectrum tr = segment_transmittance(s, t, mu);
+                const double p = (s.sigma_t * tr).average() / mu;
+                fl.weight *= s.sigma_t * s.albedo * tr / (mu * p);
+                fl.pdf *= p;
+                fl.kind = Flight::Kind::Scatter;
+                fl.slab = slab;
+                fl.z = d.z < 0 ? z - t : z + t;
+                return fl;
+            }
+            if (seg == kInf) { fl.kind = Flight::Kind::Lost; return fl; }
+            const Spectrum tr = segment_transmittance(s, seg, mu);
+            const double P = tr.average();
+            fl.weight *= tr / P;
+            fl.pdf *= P;
+        } else if (seg == kInf) {
+            fl.kind = Flight::Kind::Lost;
+            return fl;
+        }
+        z = zb;
+        if (crosses_freely(stack, b)) { slab = next_slab(slab, d); continue; }
+        fl.kind = Flight::Kind::Interface;
+        fl.interface = b;
+        fl.slab = slab;
+        fl.z = zb;
+        return fl;
+    }
+}
+
+double flight_pdf(const Stack& stack, int slab_a, double z_a, int slab_b, double z_b, const Vec3& d,
+                  bool to_interface) {
+    const double mu = std::abs(d.z);
+    if (!(mu > 0)) return 0;
+    double pdf = 1.0;
+    int slab = slab_a;
+    double z = z_a;
+    for (int guard = 0; guard <= stack.num_slabs(); ++guard) {
+        const Slab& s = stack.slab(slab);
+        if (slab == slab_b) {
+            const double seg = std::abs(z - z_b);
+            return pdf * (to_interface ? pass_probability(s, seg, mu) : scatter_density(s, seg, mu));
+        }
+        const int b = boundary_interface(slab, d);
+        pdf *= pass_probability(s, std::abs(z - stack.depth(b)), mu);
+        if (!crosses_freely(stack, b)) return 0;
+        z = stack.depth(b);
+        slab = next_slab(slab, d);
+        if (slab < 0 || slab >= stack.num_slabs()) return 0;
+    }
+    return 0;
+}
+
+bool russian_roulette(Spectrum& beta, int depth, Rng& rng) {
+    const double m = beta.max();
+    if (depth < 4 || m >= 0.25) return true;
+    const double q = std::max(0.0, 1.0 - m);
+    if (rng.next() < q) return false;
+    beta /= 1.0 - q;
+    return true;
+}
+
+}  // namespace strata

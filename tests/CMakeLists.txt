@@ -1,0 +1,25 @@
+# Every tests/*_test.cpp (and tests/*/ *_test.cpp) is its own GoogleTest
+# executable, so one file's failure to build never hides another's results.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(strata_test_support INTERFACE)
+target_include_directories(strata_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(strata_test_support INTERFACE
+  STRATA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  STRATA_BINARY="$<TARGET_FILE:strata>")
+
+file(GLOB_RECURSE STRATA_TEST_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+file(GLOB_RECURSE STRATA_TEST_SUPPORT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+if(STRATA_TEST_SUPPORT_SOURCES)
+  add_library(strata_test_support_lib STATIC ${STRATA_TEST_SUPPORT_SOURCES})
+  target_link_libraries(strata_test_support_lib PUBLIC strata_core strata_test_support GTest::gtest)
+  set(STRATA_SUPPORT_LIB strata_test_support_lib)
+endif()
+foreach(file ${STRATA_TEST_FILES})
+  get_filename_component(name ${file} NAME_WE)
+  add_executable(${name} ${file})
+  target_link_libraries(${name} PRIVATE strata_core strata_test_support ${STRATA_SUPPORT_LIB} GTest::gtest GTest::gtest_main)
+  add_dependencies(${name} strata)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endforeach()

@@ -1,0 +1,29 @@
+// strata: layered BSDFs by position-free Monte Carlo.
+#include <cstdio>
+#include <exception>
+
+#include "cli_common.h"
+#include "strata/material_io.h"
+
+int main(int argc, char** argv) {
+    CLI::App app{"strata: layered BSDFs by position-free Monte Carlo (Guo, Hasan, Zhao 2018)"};
+    app.set_version_flag("--version", "strata 0.1.0");
+    app.require_subcommand(1);
+    strata::cli::register_eval(app);
+    strata::cli::register_albedo(app);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e);
+    } catch (const strata::MaterialError& e) {
+        std::fprintf(stderr, "strata: %s\n", e.what());
+        return 1;
+    } catch (const strata::cli::UsageError& e) {
+        std::fprintf(stderr, "strata: %s\n", e.what());
+        return 2;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "strata: error: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}
