@@ -1,0 +1,63 @@
+// Statistical assertions for Monte Carlo tests: every comparison is
+// |a - b| <= z * sqrt(sigma_a^2 + sigma_b^2) + floor, per channel, where the
+// floor is tiny (round-off), never a hand-picked percentage.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "strata/estimators.h"
+#include "strata/spectrum.h"
+
+namespace strata::test {
+
+struct Tolerance {
+    double z = 4.0;          ///< allowed number of combined standard errors
+    double abs_floor = 1e-12;  ///< absolute round-off floor
+    double rel_floor = 1e-6;   ///< round-off floor relative to max(|a|, |b|)
+};
+
+/// A value with a per-channel standard error (0 for an exact value).
+struct Measured {
+    Spectrum mean{0.0}, stderr_{0.0};
+    Measured() = default;
+    Measured(const Spectrum& m, const Spectrum& s = Spectrum(0.0)) : mean(m), stderr_(s) {}  // NOLINT
+    Measured(const Estimate& e) : mean(e.mean), stderr_(e.stderr_) {}                        // NOLINT
+};
+
+/// gtest predicate: a and b agree in every channel within the tolerance.
+/// The failure message names the channel, both values, sigma and the z-score.
+::testing::AssertionResult agree(const Measured& a, const Measured& b, const Tolerance& tol = {});
+/// gtest predicate: a <= b within the tolerance (one-sided), per channel.
+::testing::AssertionResult at_most(const Measured& a, const Measured& b, const Tolerance& tol = {});
+/// Deterministic comparison: |a - b| <= rel * max(|a|, |b|) + abs, per channel.
+::testing::AssertionResult close_relative(const Spectrum& a, const Spectrum& b, double rel, double abs = 0);
+
+/// Running mean and standard error per channel (Welford), for tests that
+/// drive their own Monte Carlo loops.
+class Accumulator {
+public:
+    void add(const Spectrum& x);
+    void add(double x) { add(Spectrum(x)); }
+    std::uint64_t count() const { return n_; }
+    Spectrum mean() const { return mean_; }
+    Spectrum standard_error() const;
+    Measured measured() const { return {mean(), standard_error()}; }
+
+private:
+    std::uint64_t n_ = 0;
+    Spectrum mean_{0.0}, m2_{0.0};
+};
+
+/// Fixed-seed run options (uni method, no depth cap, no progress).
+RunOptions fixed_run(std::uint64_t samples, std::uint64_t seed = 12345);
+Estimate run_eval(const Stack& stack, const Vec3& wi, const Vec3& wo, std::uint64_t samples,
+                  std::uint64_t seed = 12345);
+AlbedoEstimate run_albedo(const Stack& stack, const Vec3& wi, std::uint64_t samples, std::uint64_t seed = 12345);
+
+/// Readable rendering of a spectrum for messages.
+std::string to_string(const Spectrum& s);
+
+}  // namespace strata::test
