@@ -83,6 +83,15 @@ Spectrum Stack::optical_depth(int slab, double z) const {
 }
 
 Spectrum Stack::transmittance(int slab_a, double z_a, int slab_b, double z_b, double abs_cos) const {
+    if (slab_a == slab_b) {
+        // One slab: skip the cumulative optical depths (and, when grey, two exponentials).
+        const Spectrum& sig = slabs_[std::size_t(slab_a)].sigma_t;
+        const double dz = std::abs(z_a - z_b);
+        if (sig.is_grey()) {
+            const double dt = sig[0] * dz;
+            return Spectrum(dt == 0 ? 1.0 : (abs_cos > 0 ? std::exp(-dt / abs_cos) : 0.0));
+        }
+    }
     const Spectrum ta = optical_depth(slab_a, z_a), tb = optical_depth(slab_b, z_b);
     Spectrum tr;
     for (std::size_t c = 0; c < Spectrum::size(); ++c) {

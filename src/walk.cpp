@@ -9,14 +9,10 @@ namespace strata {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-bool achromatic(const Spectrum& s) {
-    for (std::size_t c = 1; c < Spectrum::size(); ++c)
-        if (s[c] != s[0]) return false;
-    return true;
-}
-
-// Per-channel transmittance over a depth segment of length `seg` at |cos| mu.
+// Per-channel transmittance over a depth segment of length `seg` at |cos| mu
+// (one exponential when the extinction is grey, the common case).
 Spectrum segment_transmittance(const Slab& s, double seg, double mu) {
+    if (s.sigma_t.is_grey()) return Spectrum(s.sigma_t[0] > 0 ? std::exp(-s.sigma_t[0] * seg / mu) : 1.0);
     Spectrum tr;
     for (std::size_t c = 0; c < Spectrum::size(); ++c) tr[c] = s.sigma_t[c] > 0 ? std::exp(-s.sigma_t[c] * seg / mu) : 1.0;
     return tr;
@@ -51,7 +47,7 @@ Flight sample_flight(const Stack& stack, int slab, double z, const Vec3& d, Rng&
         const double zb = stack.depth(b);
         const double seg = std::abs(z - zb);
         if (!s.clear()) {
-            const std::size_t c = achromatic(s.sigma_t) ? 0 : std::min<std::size_t>(Spectrum::size() - 1, std::size_t(rng.next() * double(Spectrum::size())));
+            const std::size_t c = s.sigma_t.is_grey() ? 0 : std::min<std::size_t>(Spectrum::size() - 1, std::size_t(rng.next() * double(Spectrum::size())));
             const double sig = s.sigma_t[c];
             const double t = sig > 0 ? -std::log1p(-rng.next()) * mu / sig : kInf;
             if (t < seg) {

@@ -31,20 +31,29 @@ public:
         for (std::size_t i = 0; i < N; ++i) c_[i] op## = o.c_[i];                     \
         return *this;                                                                 \
     }                                                                                 \
-    constexpr BasicSpectrum& operator op##=(double s) {                               \
-        for (std::size_t i = 0; i < N; ++i) c_[i] op## = s;                           \
-        return *this;                                                                 \
-    }                                                                                 \
     friend constexpr BasicSpectrum operator op(BasicSpectrum a, const BasicSpectrum& b) { \
         return a op## = b;                                                            \
     }                                                                                 \
-    friend constexpr BasicSpectrum operator op(BasicSpectrum a, double s) { return a op## = s; }
+
     STRATA_SPECTRUM_OP(+)
     STRATA_SPECTRUM_OP(-)
     STRATA_SPECTRUM_OP(*)
     STRATA_SPECTRUM_OP(/)
 #undef STRATA_SPECTRUM_OP
+#define STRATA_SPECTRUM_SCALAR_OP(op)                                                 \
+    constexpr BasicSpectrum& operator op##=(double s) {                               \
+        for (std::size_t i = 0; i < N; ++i) c_[i] op## = s;                           \
+        return *this;                                                                 \
+    }                                                                                 \
+    friend constexpr BasicSpectrum operator op(BasicSpectrum a, double s) { return a op## = s; }
+    STRATA_SPECTRUM_SCALAR_OP(+)
+    STRATA_SPECTRUM_SCALAR_OP(-)
+    STRATA_SPECTRUM_SCALAR_OP(*)
+#undef STRATA_SPECTRUM_SCALAR_OP
     friend constexpr BasicSpectrum operator*(double s, BasicSpectrum a) { return a *= s; }
+    // Division by a scalar: one division, N multiplications.
+    constexpr BasicSpectrum& operator/=(double s) { return *this *= (1.0 / s); }
+    friend constexpr BasicSpectrum operator/(BasicSpectrum a, double s) { return a *= (1.0 / s); }
     friend constexpr BasicSpectrum operator-(BasicSpectrum a) { return a *= -1.0; }
 
     constexpr double max() const { return *std::max_element(c_.begin(), c_.end()); }
@@ -56,6 +65,11 @@ public:
     }
     constexpr bool is_black() const {
         for (double v : c_) if (v != 0) return false;
+        return true;
+    }
+    /// All channels equal (grey): lets hot paths do one channel's work.
+    constexpr bool is_grey() const {
+        for (double v : c_) if (v != c_[0]) return false;
         return true;
     }
     bool is_finite() const {
