@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "strata/estimators.h"
+#include "strata/pdf_model.h"
 #include "strata/rng.h"
 #include "strata/stack.h"
 
@@ -25,6 +26,7 @@ struct BSDFSample {
 struct BSDFOptions {
     Method method = Method::Uni;  ///< estimator used by eval()
     WalkOptions walk;
+    PdfModelOptions pdf;          ///< fit of the deterministic pdf (paid once, at construction)
 };
 
 /// Immutable and thread-safe: every call takes a caller-owned Rng.
@@ -40,7 +42,12 @@ public:
     /// Sample wi given wo (radiance mode).
     std::optional<BSDFSample> sample(const Vec3& wo, Rng& rng) const;
     /// A deterministic density over wi, close to what sample() draws, for MIS.
+    /// It integrates to 1 - delta_probability(wo) over the sphere (delta
+    /// samples carry no density; see docs/sampling.md).
     double pdf(const Vec3& wo, const Vec3& wi) const;
+    /// Share of sample() results for wo that are delta (fully specular).
+    double delta_probability(const Vec3& wo) const;
+    const PdfModel& pdf_model() const { return model_; }
 
     struct EvalAndSample {
         Spectrum f{0.0};                  ///< eval estimate toward wi_light
@@ -52,6 +59,7 @@ public:
 private:
     Stack stack_;
     BSDFOptions options_;
+    PdfModel model_;
 };
 
 }  // namespace strata

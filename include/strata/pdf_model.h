@@ -1,0 +1,90 @@
+// A deterministic density over sampled directions, fitted once per material,
+// for multiple importance sampling in renderers.
+//
+// sample() (a radiance-mode scatter walk from wo) draws wi from a density
+// nobody can evaluate exactly. The model splits that density by the walk's
+// first vertex:
+//  * the walk leaves at its first vertex (reflection off the entry interface,
+//    or either lobe of a single-interface stack): that part is the interface's
+//    own sampling density, evaluated exactly;
+//  * the walk enters the stack and comes back out: that part is tabulated
+//    from fit walks with a fixed seed, per row of |cos wo|, as a piecewise
+//    constant density over (radius sqrt(1 - |cos wi|), azimuth relative to
+//    wo folded into [0, pi]), per hemisphere, mixed with a small uniform
+//    defensive density so that it is positive wherever f can be.
+// Both parts are divided by the probability that a walk succeeds, so the
+// model describes the directions sample() actually returns.
+//
+// Normalisation: the integral of pdf(wo, .) over the sphere is
+// 1 - delta_probability(wo). Delta samples (whole walk specular) have no
+// density; their share is delta_probability(wo). Every table row integrates
+// to one by construction and rows are blended linearly in |cos wo|, so the
+// only normalisation error is Monte Carlo noise in the lobe weights.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "strata/stack.h"
+#include "strata/vector.h"
+#include "strata/walk.h"
+
+namespace strata {
+
+struct PdfModelOptions {
+    int rows = 16;                          ///< rows over |cos wo| in (0, 1]
+    std::uint64_t walks_per_row = 1 << 15;  ///< fit walks per row
+    int radial_bins = 24;                   ///< bins in sqrt(1 - |cos wi|)
+    int azimuth_bins = 24;                  ///< bins of |phi_i - phi_o| in [0, pi]
+    int smoothing_passes = 1;               ///< [1 2 1] blur passes over the table (noise vs. detail)
+    double defensive = 0.05;                ///< uniform share of the inner part (positivity)
+    std::uint64_t seed = 0x5eedf17ULL;
+    WalkOptions walk;
+};
+
+class PdfModel {
+public:
+    PdfModel(const Stack& stack, const PdfModelOptions& options = {});
+
+    /// Density (per steradian) of non-delta directions wi returned by a
+    /// radiance-mode scatter walk from wo. Zero where no sample can land.
+    double pdf(const Vec3& wo, const Vec3& wi) const;
+    /// Probability that a successful sample is a delta (fully specular) one.
+    double delta_probability(const Vec3& wo) const;
+    /// Probability that a walk from wo returns a direction at all (model).
+    double success_probability(const Vec3& wo) const;
+
+    const PdfModelOptions& options() const { return opt_; }
+
+private:
+    struct Side {  // wo above (entry = top interface) or below (entry = bottom)
+        bool enabled = false;
+        std::optional<Interface> entry;  // a copy: the model outlives no stack
+        // Per row: inner non-delta and inner delta fractions of all walks,
+        // and the inner density table [hemisphere][radial][azimuth].
+        std::vector<double> p_inner, p_inner_delta;
+        std::vector<std::vector<double>> table;
+        // Fine table over |cos wo| of the probability of leaving at the first vertex.
+        std::vector<double> p_first;
+    };
+    struct Lookup {
+        int row0 = 0, row1 = 0;
+        double t = 0;
+    };
+    void fit_side(const Stack& stack, Side& side, bool top);
+    Lookup row_lookup(double mu) const;
+    double first_exit_mass(const Side& side, double mu) const;
+    double inner_density(const Side& side, const Lookup& l, const Vec3& wo, const Vec3& wi) const;
+    int bin_of(const Vec3& wo, const Vec3& wi) const;  // -1 when outside the allowed hemispheres
+    double bin_solid_angle(int radial, int azimuth) const;
+
+    PdfModelOptions opt_;
+    int num_interfaces_ = 1;
+    bool transmissive_ = false;
+    bool can_scatter_diffusely_ = false;
+    int hemis_ = 1;
+    Side top_, bottom_;
+};
+
+}  // namespace strata

@@ -1,0 +1,216 @@
+#include "strata/pdf_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <tbb/parallel_for.h>
+
+#include "strata/constants.h"
+#include "strata/estimators.h"
+
+namespace strata {
+
+namespace {
+
+// Rows of the fine first-exit table, and its quadrature points per row.
+constexpr int kFirstRows = 64;
+constexpr int kFirstGrid = 128;
+
+// Base-2 radical inverse: a deterministic, well-spread lobe-choice variable.
+double radical_inverse2(std::uint32_t i) {
+    i = (i << 16u) | (i >> 16u);
+    i = ((i & 0x00ff00ffu) << 8u) | ((i & 0xff00ff00u) >> 8u);
+    i = ((i & 0x0f0f0f0fu) << 4u) | ((i & 0xf0f0f0f0u) >> 4u);
+    i = ((i & 0x33333333u) << 2u) | ((i & 0xccccccccu) >> 2u);
+    i = ((i & 0x55555555u) << 1u) | ((i & 0xaaaaaaaau) >> 1u);
+    return double(i) * 0x1p-32;
+}
+
+// wo at |cos| = mu in the xz-plane, on the given side.
+Vec3 row_direction(double mu, bool top) {
+    const double s = std::sqrt(std::max(0.0, 1 - mu * mu));
+    return {s, 0, top ? mu : -mu};
+}
+
+bool leaves_at_first_vertex(int num_interfaces, const Vec3& wo, const Vec3& wi) {
+    return num_interfaces == 1 || wo.z * wi.z > 0;
+}
+
+}  // namespace
+
+PdfModel::PdfModel(const Stack& stack, const PdfModelOptions& options) : opt_(options) {
+    if (opt_.rows < 2 || opt_.radial_bins < 1 || opt_.azimuth_bins < 1 || opt_.walks_per_row < 1 ||
+        !(opt_.defensive > 0 && opt_.defensive < 1))
+        throw std::invalid_argument("PdfModelOptions: rows >= 2, bins >= 1, walks >= 1, defensive in (0, 1)");
+    num_interfaces_ = stack.num_interfaces();
+    transmissive_ = stack.transmissive();
+    hemis_ = transmissive_ ? 2 : 1;
+    // Below the entry, anything rough or scattering gives a non-delta inner part.
+    for (int i = 0; i < stack.num_interfaces(); ++i)
+        if (!stack.interface(i).delta()) can_scatter_diffusely_ = true;
+    for (int k = 0; k < stack.num_slabs(); ++k)
+        if (!stack.slab(k).clear() && stack.slab(k).albedo.max() > 0) can_scatter_diffusely_ = true;
+    fit_side(stack, top_, true);
+    if (transmissive_) fit_side(stack, bottom_, false);
+}
+
+void PdfModel::fit_side(const Stack& stack, Side& side, bool top) {
+    side.enabled = true;
+    const Interface& entry = stack.interface(top ? 0 : stack.num_interfaces() - 1);
+    side.entry.emplace(entry);
+    const int n = num_interfaces_;
+
+    // Probability of leaving at the first vertex: a deterministic quadrature of
+    // the entry interface's own sampler, so it matches sample() exactly in law.
+    side.p_first.assign(kFirstRows, 0.0);
+    for (int r = 0; r < kFirstRows; ++r) {
+        const Vec3 wo = row_direction((r + 0.5) / kFirstRows, top);
+        std::uint32_t hits = 0, idx = 0;
+        for (int a = 0; a < kFirstGrid; ++a)
+            for (int b = 0; b < kFirstGrid; ++b, ++idx) {
+                const auto s = entry.sample(wo, radical_inverse2(idx), (a + 0.5) / kFirstGrid, (b + 0.5) / kFirstGrid,
+                                            TransportMode::Radiance, Lobes::All);
+                if (s && s->pdf > 0 && leaves_at_first_vertex(n, wo, s->wi)) ++hits;
+            }
+        side.p_first[std::size_t(r)] = double(hits) / double(kFirstGrid * kFirstGrid);
+    }
+
+    // Fit walks, one independent stream per row: deterministic for any thread count.
+    const int R = opt_.rows, NR = opt_.radial_bins, NA = opt_.azimuth_bins;
+    const std::size_t cells = std::size_t(hemis_ * NR * NA);
+    side.p_inner.assign(std::size_t(R), 0.0);
+    side.p_inner_delta.assign(std::size_t(R), 0.0);
+    side.table.assign(std::size_t(R), std::vector<double>(cells, 0.0));
+    const double uniform = 1.0 / (kTwoPi * hemis_);
+    tbb::parallel_for(0, R, [&](int r) {
+        const Vec3 wo = row_direction((r + 0.5) / R, top);
+        Rng rng(opt_.seed, std::uint64_t(r) * 2 + (top ? 0 : 1));
+        std::vector<double>& t = side.table[std::size_t(r)];
+        std::uint64_t inner = 0, inner_delta = 0;
+        for (std::uint64_t i = 0; i < opt_.walks_per_row; ++i) {
+            Diagnostics d;
+            const auto s = scatter_walk(stack, wo, TransportMode::Radiance, rng, opt_.walk, &d);
+            if (!s || d.vertices <= 1) continue;  // lost, or left at the first vertex (exact part)
+            if (s->delta) { ++inner_delta; continue; }
+            const int b = bin_of(wo, s->w);
+            if (b < 0) continue;
+            t[std::size_t(b)] += 1;
+            ++inner;
+        }
+        const double N = double(opt_.walks_per_row);
+        // A floor keeps the inner lobe alive where f can be positive but no fit walk landed.
+        side.p_inner[std::size_t(r)] = std::max(double(inner) / N, can_scatter_diffusely_ ? 1e-4 : 0.0);
+        side.p_inner_delta[std::size_t(r)] = double(inner_delta) / N;
+        // Counts to density, blur (in bin space, per hemisphere), renormalise.
+        for (int h = 0; h < hemis_; ++h)
+            for (int i = 0; i < NR; ++i)
+                for (int a = 0; a < NA; ++a) {
+                    double& v = t[std::size_t((h * NR + i) * NA + a)];
+                    v = inner ? v / (double(inner) * bin_solid_angle(i, a)) : 0.0;
+                }
+        std::vector<double> tmp(cells);
+        auto at = [&](std::vector<double>& v, int h, int i, int a) -> double& {
+            i = std::clamp(i, 0, NR - 1);
+            a = std::clamp(a, 0, NA - 1);  // the fold makes both azimuth ends mirror boundaries
+            return v[std::size_t((h * NR + i) * NA + a)];
+        };
+        for (int pass = 0; pass < opt_.smoothing_passes && inner; ++pass) {
+            for (int h = 0; h < hemis_; ++h)
+                for (int i = 0; i < NR; ++i)
+                    for (int a = 0; a < NA; ++a)
+                        at(tmp, h, i, a) = (at(t, h, i - 1, a) + 2 * at(t, h, i, a) + at(t, h, i + 1, a)) / 4;
+            for (int h = 0; h < hemis_; ++h)
+                for (int i = 0; i < NR; ++i)
+                    for (int a = 0; a < NA; ++a)
+                        at(t, h, i, a) = (at(tmp, h, i, a - 1) + 2 * at(tmp, h, i, a) + at(tmp, h, i, a + 1)) / 4;
+        }
+        double mass = 0;
+        for (int h = 0; h < hemis_; ++h)
+            for (int i = 0; i < NR; ++i)
+                for (int a = 0; a < NA; ++a) mass += at(t, h, i, a) * bin_solid_angle(i, a);
+        for (double& v : t) v = mass > 0 ? (1 - opt_.defensive) * v / mass + opt_.defensive * uniform : uniform;
+    });
+}
+
+double PdfModel::bin_solid_angle(int radial, int) const {
+    // cos = 1 - r^2, so a ring between r_a and r_b spans r_b^2 - r_a^2 in cos;
+    // each azimuth bin covers [phi, phi + pi / NA] on both sides of the fold.
+    const double ra = double(radial) / opt_.radial_bins, rb = double(radial + 1) / opt_.radial_bins;
+    return 2.0 * (kPi / opt_.azimuth_bins) * (rb * rb - ra * ra);
+}
+
+int PdfModel::bin_of(const Vec3& wo, const Vec3& wi) const {
+    const int h = wo.z * wi.z > 0 ? 0 : 1;
+    if (h >= hemis_ || wi.z == 0) return -1;
+    const double r = std::sqrt(std::max(0.0, 1 - std::abs(wi.z)));
+    const double ro2 = wo.x * wo.x + wo.y * wo.y;
+    double dphi = 0;
+    if (ro2 > 0) dphi = std::abs(std::atan2(wo.x * wi.y - wo.y * wi.x, wo.x * wi.x + wo.y * wi.y));
+    else dphi = std::abs(std::atan2(wi.y, wi.x));
+    const int i = std::min(int(r * opt_.radial_bins), opt_.radial_bins - 1);
+    const int a = std::min(int(dphi / kPi * opt_.azimuth_bins), opt_.azimuth_bins - 1);
+    return (h * opt_.radial_bins + i) * opt_.azimuth_bins + a;
+}
+
+PdfModel::Lookup PdfModel::row_lookup(double mu) const {
+    const double x = std::clamp(mu * opt_.rows - 0.5, 0.0, double(opt_.rows - 1));
+    Lookup l;
+    l.row0 = std::min(int(x), opt_.rows - 2);
+    l.row1 = l.row0 + 1;
+    l.t = x - l.row0;
+    return l;
+}
+
+double PdfModel::first_exit_mass(const Side& side, double mu) const {
+    const double x = std::clamp(mu * kFirstRows - 0.5, 0.0, double(kFirstRows - 1));
+    const int a = std::min(int(x), kFirstRows - 2);
+    const double t = x - a;
+    return (1 - t) * side.p_first[std::size_t(a)] + t * side.p_first[std::size_t(a + 1)];
+}
+
+double PdfModel::inner_density(const Side& side, const Lookup& l, const Vec3& wo, const Vec3& wi) const {
+    const int b = bin_of(wo, wi);
+    if (b < 0) return 0;
+    return (1 - l.t) * side.table[std::size_t(l.row0)][std::size_t(b)] +
+           l.t * side.table[std::size_t(l.row1)][std::size_t(b)];
+}
+
+double PdfModel::success_probability(const Vec3& wo) const {
+    if (!(wo.z != 0)) return 0;
+    const Side& side = wo.z > 0 ? top_ : bottom_;
+    if (!side.enabled) return 0;
+    const double mu = std::abs(wo.z);
+    const Lookup l = row_lookup(mu);
+    auto lerp = [&](const std::vector<double>& v) { return (1 - l.t) * v[std::size_t(l.row0)] + l.t * v[std::size_t(l.row1)]; };
+    return first_exit_mass(side, mu) + lerp(side.p_inner) + lerp(side.p_inner_delta);
+}
+
+double PdfModel::delta_probability(const Vec3& wo) const {
+    const double S = success_probability(wo);
+    if (!(S > 0)) return 0;
+    const Side& side = wo.z > 0 ? top_ : bottom_;
+    const double mu = std::abs(wo.z);
+    const Lookup l = row_lookup(mu);
+    const double inner_delta = (1 - l.t) * side.p_inner_delta[std::size_t(l.row0)] + l.t * side.p_inner_delta[std::size_t(l.row1)];
+    const double first_delta = side.entry->delta() ? first_exit_mass(side, mu) : 0.0;
+    return std::clamp((first_delta + inner_delta) / S, 0.0, 1.0);
+}
+
+double PdfModel::pdf(const Vec3& wo, const Vec3& wi) const {
+    if (!(wo.z != 0 && wi.z != 0) || !is_finite(wo) || !is_finite(wi)) return 0;
+    const Side& side = wo.z > 0 ? top_ : bottom_;
+    if (!side.enabled) return 0;
+    const double S = success_probability(wo);
+    if (!(S > 0)) return 0;
+    double p = 0;
+    if (leaves_at_first_vertex(num_interfaces_, wo, wi)) p += side.entry->pdf(wo, wi, Lobes::All);
+    if (num_interfaces_ > 1) {
+        const Lookup l = row_lookup(std::abs(wo.z));
+        const double w = (1 - l.t) * side.p_inner[std::size_t(l.row0)] + l.t * side.p_inner[std::size_t(l.row1)];
+        p += w * inner_density(side, l, wo, wi);
+    }
+    return p / S;
+}
+
+}  // namespace strata
