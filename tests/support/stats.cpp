@@ -78,6 +78,15 @@ void Accumulator::add(const Spectrum& x) {
     m2_ += delta * (x - mean_);
 }
 
+void Accumulator::merge(const Accumulator& o) {
+    if (o.n_ == 0) return;
+    const double na = double(n_), nb = double(o.n_), nt = na + nb;
+    const Spectrum delta = o.mean_ - mean_;
+    mean_ += delta * (nb / nt);
+    m2_ += o.m2_ + delta * delta * (na * nb / nt);
+    n_ += o.n_;
+}
+
 Spectrum Accumulator::standard_error() const {
     if (n_ < 2) return Spectrum(0.0);
     return sqrt(m2_ / (double(n_) * double(n_ - 1)));

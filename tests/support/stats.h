@@ -3,10 +3,14 @@
 // floor is tiny (round-off), never a hand-picked percentage.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 
+#include <vector>
+
 #include <gtest/gtest.h>
+#include <tbb/parallel_for.h>
 
 #include "strata/estimators.h"
 #include "strata/spectrum.h"
@@ -45,6 +49,8 @@ public:
     Spectrum mean() const { return mean_; }
     Spectrum standard_error() const;
     Measured measured() const { return {mean(), standard_error()}; }
+    /// Combine with another accumulator (Chan et al.'s pairwise update).
+    void merge(const Accumulator& o);
 
 private:
     std::uint64_t n_ = 0;
@@ -56,6 +62,24 @@ RunOptions fixed_run(std::uint64_t samples, std::uint64_t seed = 12345);
 Estimate run_eval(const Stack& stack, const Vec3& wi, const Vec3& wo, std::uint64_t samples,
                   std::uint64_t seed = 12345);
 AlbedoEstimate run_albedo(const Stack& stack, const Vec3& wi, std::uint64_t samples, std::uint64_t seed = 12345);
+
+/// Mean and standard error of `samples` draws of sample(rng) -> Spectrum, in
+/// parallel chunks with one PCG32 stream each, merged in chunk order: the
+/// result depends on the seed only. For tests that need their own estimator.
+template <class SampleFn>
+Measured monte_carlo(std::uint64_t samples, std::uint64_t seed, SampleFn sample) {
+    constexpr std::uint64_t kChunk = 4096;
+    const std::uint64_t chunks = (samples + kChunk - 1) / kChunk;
+    std::vector<Accumulator> acc(chunks);
+    tbb::parallel_for(std::uint64_t(0), chunks, [&](std::uint64_t c) {
+        Rng rng(seed, 0x9e3779b97f4a7c15ULL + c);
+        const std::uint64_t n = std::min(kChunk, samples - c * kChunk);
+        for (std::uint64_t i = 0; i < n; ++i) acc[c].add(sample(rng));
+    });
+    Accumulator all;
+    for (const Accumulator& a : acc) all.merge(a);
+    return all.measured();
+}
 
 /// Readable rendering of a spectrum for messages.
 std::string to_string(const Spectrum& s);
