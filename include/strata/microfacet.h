@@ -18,7 +18,15 @@ class MicrofacetDistribution {
 public:
     MicrofacetDistribution() = default;
     MicrofacetDistribution(Distribution type, double alpha_x, double alpha_y, Shadowing shadowing)
-        : type_(type), ax_(alpha_x), ay_(alpha_y), shadowing_(shadowing) {}
+        : type_(type), ax_(alpha_x), ay_(alpha_y), shadowing_(shadowing) {
+        // A rough surface with one axis below the smooth threshold (e.g.
+        // roughness [0.1, 0]) would divide by a zero alpha in D and Lambda:
+        // such an axis is as narrow as double precision resolves anyway.
+        if (!smooth()) {
+            ax_ = ax_ < kSmoothAlpha ? kSmoothAlpha : ax_;
+            ay_ = ay_ < kSmoothAlpha ? kSmoothAlpha : ay_;
+        }
+    }
 
     bool smooth() const { return ax_ < kSmoothAlpha && ay_ < kSmoothAlpha; }
     double alpha_x() const { return ax_; }
