@@ -70,11 +70,114 @@ const json* find(const json& obj, const char* key) {
     return it == obj.end() ? nullptr : &*it;
 }
 
-void read_microfacet(const json& layer, const std::string& path, InterfaceDesc& d) {
+// Where textured parameters go while parsing; null for parse_material(),
+// which accepts constants only.
+struct TextureSink {
+    MaterialTemplate* tmpl = nullptr;
+    std::string base_dir;
+};
+
+bool is_texture_object(const json& v) {
+    return v.is_object() && (v.contains("texture") || v.contains("checker") || v.contains("noise"));
+}
+
+// A constant scalar or RGB value, for the a/b values of procedural textures.
+Spectrum constant_in(const json& v, const std::string& path, bool scalar, const std::string& what, double lo,
+                     double hi, bool lo_open, bool hi_open) {
+    if (scalar) return Spectrum(number_in(v, path, what, lo, hi, lo_open, hi_open));
+    return spectrum_in(v, path, what, lo, hi, lo_open, hi_open);
+}
+
+// Two positive frequencies: a number (both) or [u, v].
+void pair_in(const json& v, const std::string& path, double& a, double& b) {
+    if (is_number(v)) {
+        a = b = number_in(v, path, "a number > 0 or [u, v]", 0, 1e6, true);
+    } else if (v.is_array() && v.size() == 2) {
+        a = number_in(v[0], path + "[0]", "a number > 0", 0, 1e6, true);
+        b = number_in(v[1], path + "[1]", "a number > 0", 0, 1e6, true);
+    } else {
+        fail(path, "expected a number > 0 or [u, v], got " + shown(v));
+    }
+}
+
+// A textured parameter: records it in the sink and returns its value at the
+// centre of the uv square (so that the base description validates).
+Spectrum read_texture(const json& v, const std::string& path, TextureSink* sink, TexturedField field, int index,
+                      bool scalar, const std::string& what, double lo, double hi, bool lo_open = false,
+                      bool hi_open = false) {
+    if (!sink || !sink->tmpl)
+        fail(path, "is a textured parameter; textures are supported by `strata render` only (`strata lobe` and "
+                   "`strata slice` take --uv U,V to evaluate one point); give a constant here");
+    const int kinds = int(v.contains("texture")) + int(v.contains("checker")) + int(v.contains("noise"));
+    if (kinds != 1) fail(path, "give exactly one of \"texture\", \"checker\" or \"noise\"");
+    Texture tex;
+    if (const json* file = find(v, "texture")) {
+        check_keys(v, path, {"texture", "scale", "tiling", "srgb"});
+        if (!file->is_string()) fail(join(path, "texture"), "expected a PNG file name, got " + shown(*file));
+        std::filesystem::path fp(file->get<std::string>());
+        if (fp.is_relative()) fp = std::filesystem::path(sink->base_dir) / fp;
+        bool srgb = true;
+        if (const json* b = find(v, "srgb")) {
+            if (!b->is_boolean()) fail(join(path, "srgb"), "expected true or false, got " + shown(*b));
+            srgb = b->get<bool>();
+        }
+        double scale = 1, tu = 1, tv = 1;
+        if (const json* sc = find(v, "scale")) scale = number_in(*sc, join(path, "scale"), "a number >= 0", 0, 1e12);
+        if (const json* t = find(v, "tiling")) pair_in(*t, join(path, "tiling"), tu, tv);
+        std::shared_ptr<TextureImage> img;
+        try {
+            img = std::make_shared<TextureImage>(read_png_texture(fp.string(), srgb));
+        } catch (const std::exception& e) {
+            fail(join(path, "texture"), e.what());
+        }
+        tex = Texture::image(std::move(img), scale, tu, tv);
+    } else {
+        const bool checker = v.contains("checker");
+        const std::string kp = join(path, checker ? "checker" : "noise");
+        const json& p = v.at(checker ? "checker" : "noise");
+        check_keys(v, path, {checker ? "checker" : "noise"});
+        if (!p.is_object()) fail(kp, "expected an object like {\"a\": ..., \"b\": ..., \"scale\": ...}, got " + shown(p));
+        if (checker) check_keys(p, kp, {"a", "b", "scale"});
+        else check_keys(p, kp, {"a", "b", "scale", "octaves", "seed"});
+        const json* a = find(p, "a");
+        const json* b = find(p, "b");
+        if (!a || !b) fail(join(kp, a ? "b" : "a"), "missing (a procedural texture blends between \"a\" and \"b\")");
+        const Spectrum va = constant_in(*a, join(kp, "a"), scalar, what, lo, hi, lo_open, hi_open);
+        const Spectrum vb = constant_in(*b, join(kp, "b"), scalar, what, lo, hi, lo_open, hi_open);
+        double su = 8, sv = 8;
+        if (const json* sc = find(p, "scale")) pair_in(*sc, join(kp, "scale"), su, sv);
+        if (checker) {
+            tex = Texture::checker(va, vb, su, sv);
+        } else {
+            int octaves = 4;
+            std::uint32_t seed = 0;
+            if (const json* o = find(p, "octaves")) octaves = int(number_in(*o, join(kp, "octaves"), "an integer in [1, 12]", 1, 12));
+            if (const json* sd = find(p, "seed")) seed = std::uint32_t(number_in(*sd, join(kp, "seed"), "an integer >= 0", 0, 4294967295.0));
+            tex = Texture::noise(va, vb, su, octaves, seed);
+        }
+    }
+    // Every value the texture can produce must be a valid parameter value.
+    const Spectrum tlo = tex.min_value(), thi = tex.max_value();
+    for (std::size_t c = 0; c < kChannels; ++c) {
+        const double l = scalar ? tlo.average() : tlo[c], h = scalar ? thi.average() : thi[c];
+        const bool ok = (lo_open ? l > lo : l >= lo) && (hi_open ? h < hi : h <= hi);
+        if (!ok)
+            fail(path, fmt::format("texture values span [{:.4g}, {:.4g}] but this parameter expects {}", l, h, what));
+    }
+    sink->tmpl->textures.push_back({path, field, index, scalar, tex});
+    const Spectrum centre = tex.eval(0.5, 0.5);
+    return scalar ? Spectrum(centre.average()) : centre;
+}
+
+void read_microfacet(const json& layer, const std::string& path, InterfaceDesc& d, TextureSink* sink, int index) {
     if (const json* r = find(layer, "roughness")) {
         const std::string rp = join(path, "roughness");
         const std::string expected = "a number >= 0 or [x, y]";
-        if (is_number(*r)) {
+        if (is_texture_object(*r)) {
+            d.alpha_x = d.alpha_y = read_texture(*r, rp, sink, TexturedField::Roughness, index, true,
+                                                 fmt::format("a roughness in [0, {}]", kMaxRoughness), 0,
+                                                 kMaxRoughness)[0];
+        } else if (is_number(*r)) {
             d.alpha_x = d.alpha_y = number_in(*r, rp, expected, 0, std::numeric_limits<double>::max());
         } else if (r->is_array() && r->size() == 2) {
             d.alpha_x = number_in((*r)[0], rp + "[0]", "a number >= 0", 0, std::numeric_limits<double>::max());
@@ -115,54 +218,79 @@ double read_exterior(const json& root, const char* key) {
 
 bool is_interface_type(const std::string& t) { return t == "dielectric" || t == "conductor" || t == "diffuse"; }
 
-InterfaceDesc read_interface(const json& layer, const std::string& path, const std::string& type) {
+// A spectrum parameter that may be textured.
+Spectrum spectrum_param(const json& v, const std::string& path, TextureSink* sink, TexturedField field, int index,
+                        const std::string& what, double lo, double hi, bool lo_open = false, bool hi_open = false) {
+    if (is_texture_object(v)) return read_texture(v, path, sink, field, index, false, what, lo, hi, lo_open, hi_open);
+    return spectrum_in(v, path, what, lo, hi, lo_open, hi_open);
+}
+double number_param(const json& v, const std::string& path, TextureSink* sink, TexturedField field, int index,
+                    const std::string& expected, double lo, double hi, bool lo_open = false, bool hi_open = false) {
+    if (is_texture_object(v)) return read_texture(v, path, sink, field, index, true, expected, lo, hi, lo_open, hi_open)[0];
+    return number_in(v, path, expected, lo, hi, lo_open, hi_open);
+}
+
+InterfaceDesc read_interface(const json& layer, const std::string& path, const std::string& type, TextureSink* sink,
+                             int index) {
     InterfaceDesc d;
     if (type == "dielectric") {
         check_keys(layer, path, {"type", "roughness", "distribution", "shadowing"});
         d.kind = InterfaceDesc::Kind::Dielectric;
-        read_microfacet(layer, path, d);
+        read_microfacet(layer, path, d, sink, index);
     } else if (type == "conductor") {
         check_keys(layer, path, {"type", "eta", "k", "reflectance", "roughness", "distribution", "shadowing"});
         d.kind = InterfaceDesc::Kind::Conductor;
-        read_microfacet(layer, path, d);
+        read_microfacet(layer, path, d, sink, index);
         const json* eta = find(layer, "eta");
         const json* k = find(layer, "k");
         const json* refl = find(layer, "reflectance");
         if (refl && (eta || k)) fail(path, "give either \"eta\" and \"k\" or \"reflectance\", not both");
         if (refl || !(eta || k)) {
             d.conductor_from_reflectance = true;
-            d.reflectance = refl ? spectrum_in(*refl, join(path, "reflectance"), "a number in [0, 1]", 0, 1)
+            d.reflectance = refl ? spectrum_param(*refl, join(path, "reflectance"), sink, TexturedField::Reflectance,
+                                                  index, "a number in [0, 1]", 0, 1)
                                  : Spectrum(1.0);
         } else {
-            d.eta = eta ? spectrum_in(*eta, join(path, "eta"), "a number > 0", 0, 1e3, true) : Spectrum(1.0);
-            d.k = k ? spectrum_in(*k, join(path, "k"), "a number >= 0", 0, 1e3) : Spectrum(0.0);
+            d.eta = eta ? spectrum_param(*eta, join(path, "eta"), sink, TexturedField::Eta, index, "a number > 0", 0,
+                                         1e3, true)
+                        : Spectrum(1.0);
+            d.k = k ? spectrum_param(*k, join(path, "k"), sink, TexturedField::K, index, "a number >= 0", 0, 1e3)
+                    : Spectrum(0.0);
         }
     } else {
         check_keys(layer, path, {"type", "reflectance"});
         d.kind = InterfaceDesc::Kind::Diffuse;
         const json* refl = find(layer, "reflectance");
-        d.reflectance = refl ? spectrum_in(*refl, join(path, "reflectance"), "a number in [0, 1]", 0, 1)
+        d.reflectance = refl ? spectrum_param(*refl, join(path, "reflectance"), sink, TexturedField::Reflectance,
+                                              index, "a number in [0, 1]", 0, 1)
                              : Spectrum(0.5);
     }
     return d;
 }
 
-Slab read_medium(const json& layer, const std::string& path, bool last_medium) {
+Slab read_medium(const json& layer, const std::string& path, bool last_medium, TextureSink* sink, int index) {
     check_keys(layer, path, {"type", "ior", "thickness", "sigma_t", "albedo", "g"});
     Slab s;
-    s.ior = read_ior(layer, path, 1.5);
+    if (const json* v = find(layer, "ior"); v && is_texture_object(*v))
+        s.ior = number_param(*v, join(path, "ior"), sink, TexturedField::Ior, index, "a number > 0", 0, 1e3, true);
+    else
+        s.ior = read_ior(layer, path, 1.5);
     if (const json* t = find(layer, "thickness")) {
         const std::string tp = join(path, "thickness");
         if (t->is_string() && (*t == "inf" || *t == "infinite")) {
             if (!last_medium) fail(tp, "\"inf\" (semi-infinite) is only allowed for the last medium");
             s.thickness = std::numeric_limits<double>::infinity();
         } else {
-            s.thickness = number_in(*t, tp, "a number >= 0 or \"inf\"", 0, 1e12);
+            s.thickness = number_param(*t, tp, sink, TexturedField::Thickness, index, "a number >= 0 or \"inf\"", 0, 1e12);
         }
     }
-    if (const json* v = find(layer, "sigma_t")) s.sigma_t = spectrum_in(*v, join(path, "sigma_t"), "a number >= 0", 0, 1e12);
-    if (const json* v = find(layer, "albedo")) s.albedo = spectrum_in(*v, join(path, "albedo"), "a number in [0, 1]", 0, 1);
-    if (const json* v = find(layer, "g")) s.phase = HenyeyGreenstein(number_in(*v, join(path, "g"), "a number in (-1, 1)", -1, 1, true, true));
+    if (const json* v = find(layer, "sigma_t"))
+        s.sigma_t = spectrum_param(*v, join(path, "sigma_t"), sink, TexturedField::SigmaT, index, "a number >= 0", 0, 1e12);
+    if (const json* v = find(layer, "albedo"))
+        s.albedo = spectrum_param(*v, join(path, "albedo"), sink, TexturedField::Albedo, index, "a number in [0, 1]", 0, 1);
+    if (const json* v = find(layer, "g"))
+        s.phase = HenyeyGreenstein(
+            number_param(*v, join(path, "g"), sink, TexturedField::G, index, "a number in (-1, 1)", -1, 1, true, true));
     return s;
 }
 
@@ -183,9 +311,7 @@ int max_nesting(const std::string& text) {
     return deepest;
 }
 
-}  // namespace
-
-StackDesc parse_material(const json& j) {
+StackDesc parse_impl(const json& j, TextureSink* sink) {
     if (!j.is_object()) fail("", "a material must be a JSON object with a \"layers\" array, got " + shown(j));
     check_keys(j, "", {"name", "description", "top", "bottom", "layers"});
     StackDesc desc;
@@ -220,17 +346,76 @@ StackDesc parse_material(const json& j) {
         if (!want_interface && t != "medium")
             fail(path, "expected a medium here, got a " + t + " interface: layers alternate interface, medium, interface, ...");
         if (want_interface) {
-            desc.interfaces.push_back(read_interface(layer, path, t));
+            desc.interfaces.push_back(read_interface(layer, path, t, sink, int(desc.interfaces.size())));
             if ((t == "conductor" || t == "diffuse") && i + 1 != count)
                 fail(path, "an opaque " + t + " interface must be the last layer (nothing below it can be reached)");
         } else {
-            desc.slabs.push_back(read_medium(layer, path, i + 2 == count));
+            desc.slabs.push_back(read_medium(layer, path, i + 2 == count, sink, int(desc.slabs.size())));
         }
     }
     if (count % 2 == 0)
         fail("layers[" + std::to_string(count - 1) + "]",
              "the stack must end with an interface (interface, medium, ..., interface), got a medium");
     return desc;
+}
+
+json parse_json_text(const std::string& text, const std::string& source) {
+    if (text.find_first_not_of(" \t\r\n") == std::string::npos) fail(source, "the material file is empty");
+    if (max_nesting(text) > kMaxNesting)
+        fail(source, "JSON nested deeper than " + std::to_string(kMaxNesting) + " levels; not a material file");
+    try {
+        return json::parse(text);
+    } catch (const json::parse_error& e) {
+        fail(source, std::string("not valid JSON: ") + e.what());
+    }
+}
+
+}  // namespace
+
+StackDesc parse_material(const json& j) { return parse_impl(j, nullptr); }
+
+MaterialTemplate parse_material_template(const json& j, const std::string& base_dir) {
+    MaterialTemplate t;
+    TextureSink sink{&t, base_dir};
+    t.base = parse_impl(j, &sink);
+    // The centre values validate the structure; each texture's range was checked on its own.
+    return t;
+}
+
+MaterialTemplate parse_material_template_text(const std::string& text, const std::string& source,
+                                              const std::string& base_dir) {
+    const json j = parse_json_text(text, source);
+    try {
+        return parse_material_template(j, base_dir);
+    } catch (const MaterialError& e) {
+        throw MaterialError(source + ": " + e.what());
+    }
+}
+
+void MaterialTemplate::build(double u, double v, StackDesc& out) const {
+    out = base;
+    for (const TexturedParameter& p : textures) {
+        Spectrum val = p.texture.eval(u, v);
+        if (p.scalar) val = Spectrum(val.average());
+        const auto i = std::size_t(p.index);
+        switch (p.field) {
+            case TexturedField::Roughness: out.interfaces[i].alpha_x = out.interfaces[i].alpha_y = val[0]; break;
+            case TexturedField::Eta: out.interfaces[i].eta = val; break;
+            case TexturedField::K: out.interfaces[i].k = val; break;
+            case TexturedField::Reflectance: out.interfaces[i].reflectance = val; break;
+            case TexturedField::Ior: out.slabs[i].ior = val[0]; break;
+            case TexturedField::Thickness: out.slabs[i].thickness = val[0]; break;
+            case TexturedField::SigmaT: out.slabs[i].sigma_t = val; break;
+            case TexturedField::Albedo: out.slabs[i].albedo = val; break;
+            case TexturedField::G: out.slabs[i].phase = HenyeyGreenstein(val[0]); break;
+        }
+    }
+}
+
+StackDesc MaterialTemplate::at(double u, double v) const {
+    StackDesc d;
+    build(u, v, d);
+    return d;
 }
 
 StackDesc parse_material_text(const std::string& text, const std::string& source) {
@@ -250,7 +435,8 @@ StackDesc parse_material_text(const std::string& text, const std::string& source
     }
 }
 
-StackDesc load_material(const std::string& path) {
+namespace {
+std::string read_material_file(const std::string& path) {
     namespace fs = std::filesystem;
     std::error_code ec;
     const auto status = fs::status(path, ec);
@@ -266,7 +452,15 @@ StackDesc load_material(const std::string& path) {
     std::ostringstream ss;
     ss << in.rdbuf();
     if (in.bad()) fail(path, "read error");
-    return parse_material_text(ss.str(), path);
+    return ss.str();
+}
+}  // namespace
+
+StackDesc load_material(const std::string& path) { return parse_material_text(read_material_file(path), path); }
+
+MaterialTemplate load_material_template(const std::string& path) {
+    const std::string dir = std::filesystem::path(path).parent_path().string();
+    return parse_material_template_text(read_material_file(path), path, dir.empty() ? "." : dir);
 }
 
 json material_to_json(const StackDesc& desc) {

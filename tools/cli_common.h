@@ -57,5 +57,10 @@ void warn_diagnostics(const Diagnostics& d);
 /// Register the subcommands (one file each).
 void register_eval(CLI::App& app);
 void register_albedo(CLI::App& app);
+void register_sample(CLI::App& app);
+void register_pdf(CLI::App& app);
+void register_render(CLI::App& app);
+void register_lobe(CLI::App& app);
+void register_slice(CLI::App& app);
 
 }  // namespace strata::cli

@@ -11,6 +11,11 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
     strata::cli::register_eval(app);
     strata::cli::register_albedo(app);
+    strata::cli::register_sample(app);
+    strata::cli::register_pdf(app);
+    strata::cli::register_render(app);
+    strata::cli::register_lobe(app);
+    strata::cli::register_slice(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

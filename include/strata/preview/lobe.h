@@ -1,0 +1,51 @@
+// BSDF lobe images: f(wi, wo) |cos theta_o| over the outgoing sphere at a
+// fixed incidence, the reflection and transmission hemispheres side by side
+// in Lambert's equal-area azimuthal projection (a disk point at radius r
+// shows theta with cos theta = 1 - r^2; +x to the right, +y up; the
+// transmission disk is seen from above, through the material).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "strata/estimators.h"
+#include "strata/preview/image.h"
+#include "strata/stack.h"
+
+namespace strata::preview {
+
+struct LobeSettings {
+    Vec3 wi{0, 0, 1};
+    Method method = Method::Uni;
+    int resolution = 128;   ///< disk diameter in pixels
+    int spp = 64;           ///< eval samples per pixel (at the pixel centre direction)
+    std::uint64_t seed = 1;
+    ProgressFn progress = nullptr;
+    void* progress_user = nullptr;
+};
+
+/// Values per disk pixel, row-major, resolution^2 per hemisphere; pixels
+/// outside the disk hold NaN. value = channel mean of f |cos theta_o|.
+struct LobeData {
+    int resolution = 0;
+    std::vector<double> value[2], stderr_[2];  ///< [0] reflection, [1] transmission
+    std::vector<Spectrum> rgb[2];              ///< per channel, f |cos theta_o|
+    double max_value = 0;
+};
+
+/// Direction of disk pixel (px, py) of hemisphere h (0: +z, 1: -z); false outside the disk.
+bool lobe_pixel_direction(int resolution, int px, int py, int hemisphere, Vec3& wo);
+/// The pixel that shows direction wo (the inverse map).
+void lobe_direction_pixel(int resolution, const Vec3& wo, int& px, int& py, int& hemisphere);
+
+LobeData compute_lobe(const Stack& stack, const LobeSettings& settings);
+
+/// False colour picture of the data with labels, colour bar and the maximum.
+/// log: the bar spans `decades` decades below the maximum.
+Image lobe_picture(const LobeData& data, const Vec3& wi, bool log, double decades, const std::string& title);
+
+/// The false colour map (display RGB) at t in [0, 1].
+void colour_map(double t, float out[3]);
+
+}  // namespace strata::preview

@@ -1,0 +1,142 @@
+// strata slice: f |cos theta_o| along the plane of incidence, reflection and
+// transmission halves, per method, with standard errors; optional plot.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "cli_common.h"
+#include "strata/constants.h"
+#include "strata/preview/material_point.h"
+
+#ifndef STRATA_SCRIPTS_DIR
+#define STRATA_SCRIPTS_DIR "scripts"
+#endif
+
+namespace strata::cli {
+
+namespace {
+struct SliceArgs {
+    std::string material, wi, plane = "0", csv, methods = "uni", plot, uv;
+    double step = 2;
+    std::int64_t samples = 1 << 14;
+    std::uint64_t seed = 1;
+    bool json = false;
+};
+
+// Outgoing direction at signed angle t (degrees) in the plane of azimuth phi:
+// t > 0 lies on the far side from wi (the mirror direction is t = theta_i).
+Vec3 slice_direction(double t_deg, double phi_deg, bool transmission) {
+    const double t = t_deg * kPi / 180, phi = (phi_deg + 180) * kPi / 180;
+    const double s = std::sin(t), c = std::cos(t);
+    return {s * std::cos(phi), s * std::sin(phi), transmission ? -c : c};
+}
+
+std::string shell_quote(const std::string& s) {
+    std::string q = "'";
+    for (char ch : s) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+    return q + "'";
+}
+
+void run_slice(const SliceArgs& a) {
+    const Vec3 wi_dir = parse_direction(a.wi + "," + a.plane, "--wi/--plane");
+    const double phi = parse_angle(a.plane, "--plane", -360, 360);
+    if (!(a.step >= 0.05 && a.step <= 45)) throw UsageError("--step: expected degrees in [0.05, 45]");
+    if (a.csv.empty()) throw UsageError("--csv: give the output CSV file");
+    std::vector<Method> methods;
+    std::stringstream ms(a.methods);
+    for (std::string m; std::getline(ms, m, ',');) methods.push_back(method_option(m));
+    if (methods.empty()) throw UsageError("--method: expected a comma-separated list, e.g. uni,bdpt");
+    std::optional<std::pair<double, double>> uv;
+    if (!a.uv.empty()) {
+        try {
+            uv = preview::parse_uv(a.uv, "--uv");
+        } catch (const std::invalid_argument& e) {
+            throw UsageError(e.what());
+        }
+    }
+    const Stack stack = preview::load_stack_at(a.material, uv);
+    RunOptions opt;
+    opt.samples = positive_count(a.samples, "--samples");
+    opt.seed = a.seed;
+
+    const int n = int(std::floor(180.0 / a.step + 1e-9)) + 1;
+    const int total = int(methods.size()) * 2 * n;
+    Progress progress(!a.json);
+    std::ostringstream out;
+    out << "method,side,theta_o,value,stderr,r,g,b,r_stderr,g_stderr,b_stderr\n";
+    int done = 0;
+    double seconds = 0;
+    for (Method m : methods) {
+        opt.method = m;
+        for (int side = 0; side < 2; ++side) {
+            const bool trans = side == 1;
+            const bool zero_side = trans && !stack.transmissive() && wi_dir.z > 0;
+            for (int i = 0; i < n; ++i, ++done) {
+                const double t = std::min(90.0, -90.0 + i * a.step);
+                const Vec3 wo = slice_direction(t, phi, trans);
+                Spectrum v(0.0), e(0.0);
+                if (!zero_side && std::abs(t) < 90) {
+                    opt.seed = a.seed + std::uint64_t(done) * 0x9e3779b97f4a7c15ULL;
+                    const Estimate est = estimate_eval(stack, wi_dir, wo, opt);
+                    warn_diagnostics(est.diag);
+                    seconds += est.seconds;
+                    v = est.mean * std::abs(wo.z);
+                    e = est.stderr_ * std::abs(wo.z);
+                }
+                out << fmt::format("{},{},{:.6g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n",
+                                   method_name(m), trans ? "T" : "R", t, v.average(),
+                                   std::sqrt((e * e).average() / double(kChannels)), v[0], v[1 % kChannels],
+                                   v[2 % kChannels], e[0], e[1 % kChannels], e[2 % kChannels]);
+                progress.update(double(done + 1) / total);
+            }
+        }
+    }
+    progress.finish();
+    const std::string tmp = a.csv + ".tmp";
+    {
+        std::ofstream f(tmp);
+        f << out.str();
+        if (!f) throw std::runtime_error(a.csv + ": cannot write");
+    }
+    if (std::rename(tmp.c_str(), a.csv.c_str()) != 0) throw std::runtime_error(a.csv + ": cannot write");
+    bool plotted = false;
+    if (!a.plot.empty()) {
+        const std::string cmd = "/usr/bin/python3 " + shell_quote(std::string(STRATA_SCRIPTS_DIR) + "/plot_slice.py") +
+                                " " + shell_quote(a.csv) + " -o " + shell_quote(a.plot);
+        plotted = std::system(cmd.c_str()) == 0;
+        if (!plotted)
+            std::fprintf(stderr, "strata: warning: plotting failed (needs /usr/bin/python3 with matplotlib); %s written\n",
+                         a.csv.c_str());
+    }
+    if (a.json) {
+        nlohmann::json j = {{"csv", a.csv}, {"points", total}, {"seconds", seconds}, {"plotted", plotted}};
+        std::puts(j.dump().c_str());
+    } else {
+        fmt::print("wrote {} ({} points, {:.2f} s){}\n", a.csv, total, seconds, plotted ? " and " + a.plot : "");
+    }
+}
+}  // namespace
+
+void register_slice(CLI::App& app) {
+    auto a = std::make_shared<SliceArgs>();
+    CLI::App* cmd = app.add_subcommand("slice", "f |cos theta_o| along the plane of incidence, with standard errors (CSV)");
+    cmd->add_option("material", a->material, "Material file (JSON)")->required();
+    cmd->add_option("--wi", a->wi, "Incident polar angle THETA in degrees")->required();
+    cmd->add_option("--plane", a->plane, "Azimuth PHI of the plane of incidence (wi lies at PHI)")->capture_default_str();
+    cmd->add_option("--csv", a->csv, "Output CSV")->required();
+    cmd->add_option("--method", a->methods, "Comma-separated estimators, e.g. uni,bdpt")->capture_default_str();
+    cmd->add_option("--step", a->step, "Angular step in degrees")->capture_default_str();
+    cmd->add_option("--samples,-n", a->samples, "Samples per point")->capture_default_str();
+    cmd->add_option("--seed", a->seed, "Random seed")->capture_default_str();
+    cmd->add_option("--uv", a->uv, "Evaluate a textured material at U,V");
+    cmd->add_option("--plot", a->plot, "Also plot to this PNG with scripts/plot_slice.py");
+    cmd->add_flag("--json", a->json, "Print a JSON summary");
+    cmd->callback([a] { run_slice(*a); });
+}
+
+}  // namespace strata::cli
