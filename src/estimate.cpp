@@ -22,8 +22,7 @@ std::string_view method_name(Method m) {
 }
 
 std::optional<Method> parse_method(std::string_view name) {
-    // The bidirectional methods are accepted once their estimator has landed.
-    for (Method m : {Method::Uni})
+    for (Method m : {Method::Uni, Method::Bdpt, Method::BdptNaive})
         if (method_name(m) == name) return m;
     return std::nullopt;
 }

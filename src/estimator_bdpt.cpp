@@ -1,6 +1,322 @@
-// TEMPORARY placeholder: not committed until the bidirectional estimator lands.
-#include "strata/estimators.h"
-namespace strata {
-Spectrum eval_bdpt(const Stack& s, const Vec3& wi, const Vec3& wo, Rng& r, const WalkOptions& o, Diagnostics* d) { return eval_uni(s, wi, wo, r, o, d); }
-Spectrum eval_bdpt_naive(const Stack& s, const Vec3& wi, const Vec3& wo, Rng& r, const WalkOptions& o, Diagnostics* d) { return eval_uni(s, wi, wo, r, o, d); }
+// The bidirectional position-free estimator (paper supplement, Eqs. 1-13):
+// a subpath from wo (Radiance) and one from wi (Importance), every pair of
+// vertices joined along either vertex's sampled direction, balance-heuristic
+// weights in O(1) per connection from per-subpath running sums. The
+// derivation, and where the printed recursion is wrong: docs/bdpt-weights.md.
+#include <cmath>
+
+#include "strata/bdpt.h"
+
+namespace strata::bdpt {
+
+namespace {
+
+bool outer(const Stack& stack, int i) { return i == 0 || i == stack.num_interfaces() - 1; }
+
+// Slab a direction d leaves vertex v into, and the slab it arrives at v from.
+int depart_slab(const Stack& stack, const Vertex& v, const Vec3& d) {
+    return v.medium() ? v.slab : slab_toward(stack, v.iface, d);
 }
+int arrive_slab(const Stack& stack, const Vertex& v, const Vec3& d) {
+    return v.medium() ? v.slab : slab_toward(stack, v.iface, -d);
+}
+
+// Scattering value at v for arriving along w_in and leaving along w_out:
+// interface f (no cosine) in the walk's mode, or the phase function.
+Spectrum scatter_value(const Stack& stack, const Vertex& v, const Vec3& w_in, const Vec3& w_out, TransportMode mode) {
+    if (v.medium()) return Spectrum(stack.slab(v.slab).phase.eval(w_in, w_out));
+    return stack.interface(v.iface).f(-w_in, w_out, mode);
+}
+
+// Edge k (1-based) of a subpath joins X_k and X_{k+1}: the density with which
+// X sampled it, and the one the other walk would give it.
+double fwd_edge(const Subpath& X, int k) { return X[k - 1].pdf_fwd_dir * X[k].pdf_fwd_depth; }
+// Sum of the two direction densities of a junction on edge k, each masked
+// when the strategy would have to evaluate a delta vertex (impossible).
+double junction(bool delta_near, bool delta_far, double fwd_dir, double rev_dir) {
+    return (delta_far ? 0.0 : fwd_dir) + (delta_near ? 0.0 : rev_dir);
+}
+
+// Sum over the strategies whose junction lies inside X, relative to the
+// connection at X_m (docs/bdpt-weights.md, Eq. S): rev_conn is the other
+// walk's density of the connection edge (direction and depth of X_m),
+// rev_dir the other walk's direction density at X_m given the connection.
+double side_sum(const Subpath& X, const std::vector<double>& M, int m, double rev_conn, double rev_dir) {
+    if (m == 1) return 0;
+    const Vertex& xm = X[m - 1];
+    const Vertex& xp = X[m - 2];
+    double inner = junction(xp.delta, xm.delta, xp.pdf_fwd_dir, rev_dir);
+    if (m >= 3) inner += rev_dir * xp.pdf_rev_depth / fwd_edge(X, m - 2) * M[std::size_t(m - 2)];
+    return rev_conn / fwd_edge(X, m - 1) * inner;
+}
+
+}  // namespace
+
+double direction_pdf(const Stack& stack, const Vertex& v, const Vec3& w_in, const Vec3& w_out) {
+    if (v.medium()) return stack.slab(v.slab).phase.pdf(w_in, w_out);
+    const Interface& I = stack.interface(v.iface);
+    return v.delta ? delta_lobe_probability(I, -w_in, w_out, v.lobes) : I.pdf(-w_in, w_out, v.lobes);
+}
+
+double depth_pdf(const Stack& stack, const Vertex& from, const Vertex& to, const Vec3& d) {
+    if (!((to.z - from.z) * d.z > 0)) return 0;
+    const int sa = depart_slab(stack, from, d), sb = arrive_slab(stack, to, d);
+    if (sa < 0 || sb < 0 || stack.region(sa) != stack.region(sb)) return 0;
+    return flight_pdf(stack, sa, from.z, sb, to.z, d, !to.medium());
+}
+
+void fill_forward_pdfs(const Stack& stack, Subpath& path) {
+    for (std::size_t k = 0; k < path.size(); ++k) {
+        Vertex& v = path[k];
+        if (v.has_out) v.pdf_fwd_dir = direction_pdf(stack, v, v.w_in, v.w_out);
+        v.pdf_fwd_depth = k == 0 ? 1.0 : depth_pdf(stack, path[k - 1], v, path[k - 1].w_out);
+    }
+}
+
+void fill_reverse_pdfs(const Stack& stack, Subpath& path) {
+    for (std::size_t k = 0; k < path.size(); ++k) {
+        Vertex& v = path[k];
+        // The other walk never samples at X_1: it is the far end of every path.
+        v.pdf_rev_dir = (k > 0 && v.has_out) ? direction_pdf(stack, v, -v.w_out, -v.w_in) : 0.0;
+        v.pdf_rev_depth = k + 1 < path.size() ? depth_pdf(stack, path[k + 1], v, -v.w_out) : 0.0;
+    }
+}
+
+void trace_subpath(const Stack& stack, const Vec3& w_start, TransportMode mode, Rng& rng, const WalkOptions& opt,
+                   Subpath& path, Diagnostics* diag) {
+    path.clear();
+    const int entrance = w_start.z > 0 ? 0 : stack.num_interfaces() - 1;
+    Vertex v;
+    v.iface = entrance;
+    v.z = stack.depth(entrance);
+    v.w_in = -w_start;
+    v.lobes = Lobes::Transmission;  // its reflection is the direct term
+    v.delta = stack.interface(entrance).delta();
+    if (diag) ++diag->walks;
+    const std::uint32_t cap = opt.safety_cap;
+    for (std::uint32_t depth = 0;; ++depth) {
+        // Sample the direction leaving v.
+        Spectrum beta = v.beta;
+        if (v.medium()) {
+            const HenyeyGreenstein& ph = stack.slab(v.slab).phase;
+            const double u1 = rng.next(), u2 = rng.next();
+            v.w_out = ph.sample(v.w_in, u1, u2);
+            v.pdf_fwd_dir = ph.pdf(v.w_in, v.w_out);
+            v.f_out = Spectrum(v.pdf_fwd_dir);  // phase value = its density
+            v.has_out = true;
+        } else {
+            const double uc = rng.next(), u1 = rng.next(), u2 = rng.next();
+            const auto s = stack.interface(v.iface).sample(-v.w_in, uc, u1, u2, mode, v.lobes);
+            if (s && s->pdf > 0 && s->wi.z != 0) {
+                v.w_out = s->wi;
+                v.f_out = s->f;
+                v.pdf_fwd_dir = s->pdf;
+                v.has_out = true;
+                beta *= s->f * (std::abs(s->wi.z) / s->pdf);
+            }
+        }
+        path.push_back(v);
+        if (diag) ++diag->vertices;
+        if (!v.has_out || beta.is_black()) break;
+        if (opt.max_depth > 0 && depth >= std::uint32_t(opt.max_depth)) {
+            if (diag) ++diag->depth_limited;
+            break;
+        }
+        if (depth >= cap) {
+            if (diag) ++diag->safety_capped;
+            break;
+        }
+        if (!russian_roulette(beta, int(depth), rng)) break;
+        const int slab = depart_slab(stack, v, v.w_out);
+        if (slab < 0) break;
+        const Flight fl = sample_flight(stack, slab, v.z, v.w_out, rng);
+        if (fl.kind == Flight::Kind::Lost) break;
+        Vertex nv;
+        nv.beta = beta * fl.weight;
+        nv.z = fl.z;
+        nv.w_in = v.w_out;
+        nv.pdf_fwd_depth = fl.pdf;
+        if (fl.kind == Flight::Kind::Interface) {
+            nv.iface = fl.interface;
+            nv.lobes = outer(stack, fl.interface) ? Lobes::Reflection : Lobes::All;
+            nv.delta = stack.interface(fl.interface).delta();
+        } else {
+            nv.slab = fl.slab;
+        }
+        v = nv;
+    }
+    fill_reverse_pdfs(stack, path);
+}
+
+Connection connect(const Stack& stack, const Subpath& A, int s, const Subpath& B, int t, int u) {
+    Connection c;
+    const Vertex& x = A[std::size_t(s - 1)];
+    const Vertex& y = B[std::size_t(t - 1)];
+    // The evaluated end must not be a delta; the sampled end must have sampled.
+    if (u == 0 ? (!x.has_out || y.delta) : (!y.has_out || x.delta)) return c;
+    const Vec3 d = u == 0 ? x.w_out : -y.w_out;
+    if (!((y.z - x.z) * d.z > 0)) return c;  // wrong way in depth, or zero gap
+    const int sa = depart_slab(stack, x, d), sb = arrive_slab(stack, y, d);
+    if (sa < 0 || sb < 0 || stack.region(sa) != stack.region(sb)) return c;
+    c.d = d;
+    Spectrum fa, fb;
+    if (u == 0) {
+        fa = x.f_out;
+        c.a = x.pdf_fwd_dir;
+        fb = scatter_value(stack, y, y.w_in, -d, TransportMode::Importance);
+        c.b = direction_pdf(stack, y, y.w_in, -d);
+    } else {
+        fb = y.f_out;
+        c.b = y.pdf_fwd_dir;
+        fa = scatter_value(stack, x, x.w_in, d, TransportMode::Radiance);
+        c.a = direction_pdf(stack, x, x.w_in, d);
+    }
+    const double q = u == 0 ? c.a : c.b;
+    if (!(q > 0)) return c;
+    const double mu = std::abs(d.z);
+    c.alpha = flight_pdf(stack, sa, x.z, sb, y.z, d, !y.medium());
+    c.beta = flight_pdf(stack, sb, y.z, sa, x.z, -d, !x.medium());
+    c.rev_a = s >= 2 ? direction_pdf(stack, x, -d, -x.w_in) : 0.0;
+    c.rev_b = t >= 2 ? direction_pdf(stack, y, d, -y.w_in) : 0.0;
+    // Position-free geometry term: |cos| at each interface end, 1/|cos| per depth measure.
+    const double G = (x.medium() ? 1.0 : mu) * (y.medium() ? 1.0 : mu) / mu;
+    c.value = x.beta * fa * stack.transmittance(sa, x.z, sb, y.z, mu) * fb * y.beta * (G / q);
+    c.valid = true;
+    return c;
+}
+
+void running_sums(const Subpath& X, std::vector<double>& M) {
+    // M[k] = Q_k + rev_k / fwd_{k-1} * M[k-1]: every junction on edges 1..k,
+    // relative to the one on edge k. Defined while X_{k+1} has sampled.
+    M.assign(X.size(), 0.0);
+    for (std::size_t k = 1; k + 1 < X.size() && X[k].has_out; ++k) {
+        const Vertex& near = X[k - 1];
+        const Vertex& far = X[k];
+        double m = junction(near.delta, far.delta, near.pdf_fwd_dir, far.pdf_rev_dir);
+        if (k >= 2) m += far.pdf_rev_dir * near.pdf_rev_depth / fwd_edge(X, int(k) - 1) * M[k - 1];
+        M[k] = m;
+    }
+}
+
+double weight(const Subpath& A, const std::vector<double>& MA, const Subpath& B, const std::vector<double>& MB,
+              int s, int t, int u, const Connection& c) {
+    const bool dx = A[std::size_t(s - 1)].delta, dy = B[std::size_t(t - 1)].delta;
+    const double here = junction(dx, dy, c.a, c.b);
+    const double sum = here + side_sum(A, MA, s, c.b * c.beta, c.rev_a) + side_sum(B, MB, t, c.a * c.alpha, c.rev_b);
+    const double q = u == 0 ? c.a : c.b;
+    return sum > 0 ? q / sum : 0.0;
+}
+
+void path_pdfs(const Subpath& A, const Subpath& B, int s, int t, const Connection& c, PathPdfs& p) {
+    const int n = s + t;
+    p.a.assign(std::size_t(n - 1), 0.0);
+    p.alpha.assign(std::size_t(n - 1), 0.0);
+    p.b.assign(std::size_t(n - 1), 0.0);
+    p.beta.assign(std::size_t(n - 1), 0.0);
+    p.delta.assign(std::size_t(n), 0);
+    for (int k = 1; k <= s; ++k) p.delta[std::size_t(k - 1)] = A[std::size_t(k - 1)].delta;
+    for (int k = 1; k <= t; ++k) p.delta[std::size_t(n - k)] = B[std::size_t(k - 1)].delta;
+    for (int j = 1; j < s; ++j) {  // edges inside A: A_j -> A_{j+1}
+        const Vertex& vj = A[std::size_t(j - 1)];
+        const Vertex& vn = A[std::size_t(j)];
+        p.a[std::size_t(j - 1)] = vj.pdf_fwd_dir;
+        p.alpha[std::size_t(j - 1)] = vn.pdf_fwd_depth;
+        p.b[std::size_t(j - 1)] = j + 1 == s ? c.rev_a : vn.pdf_rev_dir;
+        p.beta[std::size_t(j - 1)] = vj.pdf_rev_depth;
+    }
+    p.a[std::size_t(s - 1)] = c.a;
+    p.alpha[std::size_t(s - 1)] = c.alpha;
+    p.b[std::size_t(s - 1)] = c.b;
+    p.beta[std::size_t(s - 1)] = c.beta;
+    for (int j = s + 1; j < n; ++j) {  // edges inside B: v_j = B_{n+1-j}, v_{j+1} = B_{n-j}
+        const Vertex& vj = B[std::size_t(n - j)];
+        const Vertex& vn = B[std::size_t(n - j - 1)];
+        p.b[std::size_t(j - 1)] = vn.pdf_fwd_dir;
+        p.beta[std::size_t(j - 1)] = vj.pdf_fwd_depth;
+        p.a[std::size_t(j - 1)] = n + 1 - j == t ? c.rev_b : vj.pdf_rev_dir;
+        p.alpha[std::size_t(j - 1)] = vn.pdf_rev_depth;
+    }
+}
+
+double weight_naive(const PathPdfs& p, int s, int u) {
+    // Path pdf of strategy (c, u'): prod_{j<c} a_j alpha_j * prod_{j>c} b_j beta_j * q_{c,u'}.
+    // Sum every strategy's pdf relative to p_{s,u}, moving the junction one edge at a time.
+    const int n = p.n();
+    auto Q = [&](int c) {
+        const std::size_t e = std::size_t(c - 1);
+        return (p.delta[std::size_t(c)] ? 0.0 : p.a[e]) + (p.delta[e] ? 0.0 : p.b[e]);
+    };
+    const std::size_t e = std::size_t(s - 1);
+    const double q = u == 0 ? (p.delta[std::size_t(s)] ? 0.0 : p.a[e]) : (p.delta[e] ? 0.0 : p.b[e]);
+    if (!(q > 0)) return 0;
+    double sum = Q(s), ratio = 1;
+    for (int c = s + 1; c < n; ++c) {
+        ratio *= p.a[std::size_t(c - 2)] * p.alpha[std::size_t(c - 2)] / (p.b[std::size_t(c - 1)] * p.beta[std::size_t(c - 1)]);
+        sum += ratio * Q(c);
+    }
+    ratio = 1;
+    for (int c = s - 1; c >= 1; --c) {
+        ratio *= p.b[std::size_t(c)] * p.beta[std::size_t(c)] / (p.a[std::size_t(c - 1)] * p.alpha[std::size_t(c - 1)]);
+        sum += ratio * Q(c);
+    }
+    return q / sum;
+}
+
+Spectrum estimate(const Stack& stack, const Vec3& wi, const Vec3& wo, Rng& rng, const WalkOptions& opt,
+                  Diagnostics* diag, bool naive_weights) {
+    Spectrum f(0.0);
+    if (!(wi.z != 0 && wo.z != 0) || !is_finite(wi) || !is_finite(wo)) return f;
+    const int n = stack.num_interfaces();
+    if (!stack.transmissive() && (wi.z < 0 || wo.z < 0)) return f;
+    // One-vertex paths: the entrance interface alone, when both sides share it.
+    const int entrance = wo.z > 0 ? 0 : n - 1, exit = wi.z > 0 ? 0 : n - 1;
+    if (entrance == exit) f += stack.interface(entrance).f(wo, wi, TransportMode::Radiance);
+    if (n == 1) return f;
+
+    // Per-thread buffers: no allocation per sample once they have grown.
+    thread_local Subpath A, B;
+    thread_local std::vector<double> MA, MB;
+    thread_local PathPdfs P;
+    trace_subpath(stack, wo, TransportMode::Radiance, rng, opt, A, diag);
+    trace_subpath(stack, wi, TransportMode::Importance, rng, opt, B, diag);
+    if (!naive_weights) {
+        running_sums(A, MA);
+        running_sums(B, MB);
+    }
+    const int na = int(A.size()), nb = int(B.size());
+    for (int s = 1; s <= na; ++s)
+        for (int t = 1; t <= nb; ++t)
+            for (int u = 0; u < 2; ++u) {
+                const Connection c = connect(stack, A, s, B, t, u);
+                if (!c.valid || c.value.is_black()) continue;
+                double w;
+                if (naive_weights) {
+                    path_pdfs(A, B, s, t, c, P);
+                    w = weight_naive(P, s, u);
+                } else {
+                    w = weight(A, MA, B, MB, s, t, u, c);
+                }
+                f += c.value * w;
+            }
+    if (!f.is_finite()) {
+        if (diag) ++diag->invalid;
+        return Spectrum(0.0);
+    }
+    return f;
+}
+
+}  // namespace strata::bdpt
+
+namespace strata {
+
+Spectrum eval_bdpt(const Stack& stack, const Vec3& wi, const Vec3& wo, Rng& rng, const WalkOptions& opt,
+                   Diagnostics* diag) {
+    return bdpt::estimate(stack, wi, wo, rng, opt, diag, false);
+}
+
+Spectrum eval_bdpt_naive(const Stack& stack, const Vec3& wi, const Vec3& wo, Rng& rng, const WalkOptions& opt,
+                         Diagnostics* diag) {
+    return bdpt::estimate(stack, wi, wo, rng, opt, diag, true);
+}
+
+}  // namespace strata

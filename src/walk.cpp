@@ -102,6 +102,16 @@ double flight_pdf(const Stack& stack, int slab_a, double z_a, int slab_b, double
     return 0;
 }
 
+double delta_lobe_probability(const Interface& I, const Vec3& wo, const Vec3& wi, Lobes lobes) {
+    const bool reflect = wo.z * wi.z > 0;
+    // uc = 0 selects reflection whenever it has positive probability, uc just
+    // below 1 selects transmission likewise.
+    const double uc = reflect ? 0.0 : 0.99999999999999989;
+    const auto s = I.sample(wo, uc, 0.5, 0.5, TransportMode::Radiance, lobes);
+    if (!s || !s->delta || (wo.z * s->wi.z > 0) != reflect) return 0;
+    return s->pdf;
+}
+
 bool russian_roulette(Spectrum& beta, int depth, Rng& rng) {
     const double m = beta.max();
     if (depth < 4 || m >= 0.25) return true;

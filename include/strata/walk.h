@@ -46,6 +46,12 @@ inline int slab_toward(const Stack& stack, int i, const Vec3& d) {
     return d.z > 0 ? stack.slab_above(i) : stack.slab_below(i);
 }
 
+/// The probability that I.sample(wo, ..., lobes) picks the delta lobe
+/// taking wo to wi (reflection or transmission, chosen by the sides of wo and
+/// wi), for a delta interface: the discrete "pdf" of a specular vertex in
+/// MIS. Asks the sampler itself, so it can never disagree with it.
+double delta_lobe_probability(const Interface& I, const Vec3& wo, const Vec3& wi, Lobes lobes);
+
 /// Russian roulette on the throughput; returns false when the walk dies.
 bool russian_roulette(Spectrum& beta, int depth, Rng& rng);
 
