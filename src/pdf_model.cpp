@@ -83,6 +83,8 @@ void PdfModel::fit_side(const Stack& stack, Side& side, bool top) {
     side.p_inner_delta.assign(std::size_t(R), 0.0);
     side.table.assign(std::size_t(R), std::vector<double>(cells, 0.0));
     const double uniform = 1.0 / (kTwoPi * hemis_);
+    // A single interface has no inner part: the first-exit density is all of it.
+    if (n == 1) return;
     tbb::parallel_for(0, R, [&](int r) {
         const Vec3 wo = row_direction((r + 0.5) / R, top);
         Rng rng(opt_.seed, std::uint64_t(r) * 2 + (top ? 0 : 1));
