@@ -1,0 +1,256 @@
+// Layered stacks: the sampler's weights against independent eval estimates
+// (weighted histogram), pdf normalisation, MIS in a one-pixel renderer,
+// delta lobes, and eval_and_sample.
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "strata/bsdf.h"
+#include "strata/fresnel.h"
+#include "strata/material_io.h"
+#include "strata/mis.h"
+#include "strata/sampling.h"
+#include "support/sphere_histogram.h"
+#include "support/stacks.h"
+#include "support/stats.h"
+
+namespace strata::test {
+namespace {
+
+Stack example(const std::string& name) {
+    return Stack(load_material(std::string(STRATA_SOURCE_DIR) + "/examples/materials/" + name + ".json"));
+}
+
+// Small fits keep the tests fast; the tests hold for any fit.
+BSDFOptions quick_options() {
+    BSDFOptions o;
+    o.pdf.walks_per_row = 1 << 13;
+    return o;
+}
+
+// ------------------------------------------------------ weighted histogram
+
+// E[weight 1{wi in B}] from sample() must equal the integral over B of
+// f |cos wi| estimated by eval at uniform directions in B.
+void weighted_histogram_check(const Stack& stack, const Vec3& wo) {
+    const LayeredBSDF bsdf(stack, quick_options());
+    const SphereGrid grid(6, 8);
+    WeightedHistogram h(grid);
+    Rng rng(11, 2);
+    for (int i = 0; i < 300000; ++i) {
+        h.count_sample();
+        const auto s = bsdf.sample(wo, rng);
+        if (s && !s->delta) h.add(s->wi, s->weight);
+    }
+    Rng erng(13, 4);
+    for (int b = 0; b < grid.size(); ++b) {
+        Accumulator acc;
+        const double omega = grid.solid_angle(b);
+        for (int k = 0; k < 3000; ++k) {
+            const Vec3 wi = grid.uniform_in_bin(b, erng.next(), erng.next());
+            acc.add(bsdf.eval(wi, wo, erng) * (std::abs(wi.z) * omega));
+        }
+        EXPECT_TRUE(agree(Measured(h.mean(b), h.standard_error(b)), acc.measured()))
+            << stack.name() << " bin " << b << " (centre z = " << grid.centre(b).z << ")";
+    }
+}
+
+TEST(WeightedHistogram, RoughPlastic) { weighted_histogram_check(example("rough-plastic"), direction_from_degrees(40, 0)); }
+TEST(WeightedHistogram, SmoothCoatPlastic) { weighted_histogram_check(example("plastic"), direction_from_degrees(60, 0)); }
+TEST(WeightedHistogram, TranslucentSheetBothSides) {
+    weighted_histogram_check(example("translucent-sheet"), direction_from_degrees(30, 0));
+    weighted_histogram_check(example("translucent-sheet"), direction_from_degrees(135, 90));
+}
+TEST(WeightedHistogram, CoatedGold) { weighted_histogram_check(example("coated-gold"), direction_from_degrees(20, 0)); }
+
+// ---------------------------------------------------------- normalisation
+
+// Integral of pdf over the sphere plus the delta share. The first-exit lobe
+// (possibly very sharp) is integrated by sampling the entry interface; the
+// rest by Gauss-Legendre quadrature, where it is a smooth tabulated density.
+double pdf_total(const LayeredBSDF& bsdf, const Vec3& wo) {
+    const Stack& st = bsdf.stack();
+    const Interface& entry = st.interface(wo.z > 0 ? 0 : st.num_interfaces() - 1);
+    const double S = bsdf.pdf_model().success_probability(wo);
+    auto exits = [&](const Vec3& w) { return st.num_interfaces() == 1 || w.z * wo.z > 0; };
+    const bool exact_entry = !entry.delta();
+    double first = 0;
+    if (exact_entry) {
+        Rng rng(5, 5);
+        const int n = 1 << 20;
+        int hits = 0;
+        for (int i = 0; i < n; ++i) {
+            const auto s = entry.sample(wo, rng.next(), rng.next(), rng.next(), TransportMode::Radiance);
+            if (s && s->pdf > 0 && exits(s->wi)) ++hits;
+        }
+        first = double(hits) / n / S;
+    }
+    const SphereGrid grid(90, 180);
+    double rest = 0;
+    for (double v : grid.integrate(
+             [&](const Vec3& w) {
+                 const double p = bsdf.pdf(wo, w);
+                 return exact_entry && exits(w) ? p - entry.pdf(wo, w) / S : p;
+             },
+             3))
+        rest += v;
+    return first + rest + bsdf.delta_probability(wo);
+}
+
+TEST(PdfNormalisation, EveryExampleWithinOnePercent) {
+    for (const char* name : {"plastic", "rough-plastic", "coated-gold", "lacquered-copper", "car-paint",
+                             "translucent-sheet", "semi-infinite"}) {
+        const LayeredBSDF bsdf(example(name), quick_options());
+        for (double theta : {0.0, 45.0, 80.0, 140.0}) {
+            if (theta > 90 && !bsdf.stack().transmissive()) continue;
+            const double total = pdf_total(bsdf, direction_from_degrees(theta, 25));
+            EXPECT_NEAR(total, 1.0, 0.01) << name << " theta_o = " << theta;
+        }
+    }
+}
+
+std::string random_stack_json(Rng& rng) {
+    auto u = [&](double a, double b) { return a + (b - a) * rng.next(); };
+    const char* dist = rng.next() < 0.5 ? "ggx" : "beckmann";
+    std::string base;
+    const double pick = rng.next();
+    if (pick < 0.33) base = R"({"type": "diffuse", "reflectance": )" + std::to_string(u(0.2, 0.9)) + "}";
+    else if (pick < 0.66) base = R"({"type": "conductor", "eta": 0.5, "k": 3, "roughness": )" + std::to_string(u(0.05, 0.5)) + "}";
+    else base = R"({"type": "dielectric", "roughness": )" + std::to_string(u(0.05, 0.5)) + "}";
+    return std::string(R"({"layers": [{"type": "dielectric", "distribution": ")") + dist + R"(", "roughness": )" +
+           std::to_string(u(0.0, 0.5)) + R"(}, {"type": "medium", "ior": )" + std::to_string(u(1.2, 1.8)) +
+           R"(, "thickness": )" + std::to_string(u(0.05, 1.0)) + R"(, "sigma_t": )" + std::to_string(u(0.0, 3.0)) +
+           R"(, "albedo": )" + std::to_string(u(0.0, 1.0)) + R"(, "g": )" + std::to_string(u(-0.5, 0.8)) + "}, " + base + "]}";
+}
+
+TEST(PdfNormalisation, RandomStacksWithinOnePercent) {
+    Rng rng(2024, 9);
+    for (int k = 0; k < 5; ++k) {
+        const std::string json = random_stack_json(rng);
+        const LayeredBSDF bsdf(stack_from_json(json), quick_options());
+        for (double theta : {10.0, 60.0, 120.0}) {
+            if (theta > 90 && !bsdf.stack().transmissive()) continue;
+            EXPECT_NEAR(pdf_total(bsdf, direction_from_degrees(theta, -40)), 1.0, 0.01) << json << " theta " << theta;
+        }
+    }
+}
+
+TEST(PdfNormalisation, PositiveWhereverTheBsdfIs) {
+    const LayeredBSDF bsdf(example("car-paint"), quick_options());
+    Rng rng(3, 3);
+    for (int i = 0; i < 2000; ++i) {
+        const Vec3 wo = sample_uniform_sphere(rng.next(), rng.next() * 0.5 + 0.0);
+        const Vec3 wi = sample_uniform_sphere(rng.next(), rng.next());
+        if (wo.z <= 0 || wi.z <= 0) continue;
+        EXPECT_GT(bsdf.pdf(wo, wi), 0.0);
+    }
+}
+
+// ------------------------------------------------------------------- MIS
+
+// One pixel under a white environment: BSDF sampling plus uniform light
+// sampling, power heuristic with the deterministic pdf. The answer is the
+// directional albedo, estimated independently by estimate_albedo (the
+// examples have equal exteriors, so f is reciprocal).
+void mis_check(const Stack& stack, const Vec3& wo) {
+    const LayeredBSDF bsdf(stack, quick_options());
+    Accumulator pixel;
+    Rng rng(17, 8);
+    for (int i = 0; i < 200000; ++i) {
+        Spectrum L(0.0);
+        if (const auto s = bsdf.sample(wo, rng)) {
+            const double w = s->delta ? 1.0 : power_heuristic(s->pdf, uniform_sphere_pdf());
+            L += s->weight * w;
+        }
+        const Vec3 wl = sample_uniform_sphere(rng.next(), rng.next());
+        const double w = power_heuristic(uniform_sphere_pdf(), bsdf.pdf(wo, wl));
+        L += bsdf.eval(wl, wo, rng) * (std::abs(wl.z) * w / uniform_sphere_pdf());
+        pixel.add(L);
+    }
+    const auto a = estimate_albedo(stack, wo, fixed_run(1 << 19, 99));
+    EXPECT_TRUE(agree(pixel.measured(), Measured(a.R.mean + a.T.mean, sqrt(a.R.stderr_ * a.R.stderr_ + a.T.stderr_ * a.T.stderr_))))
+        << stack.name();
+}
+
+TEST(MisRenderer, MatchesAlbedo) {
+    mis_check(example("rough-plastic"), direction_from_degrees(35, 0));
+    mis_check(example("plastic"), direction_from_degrees(70, 0));
+    mis_check(example("translucent-sheet"), direction_from_degrees(50, 0));
+}
+
+TEST(MisRenderer, LambertianClosedForm) {
+    const Stack stack = stack_from_json(R"({"layers": [{"type": "diffuse", "reflectance": [0.3, 0.6, 0.9]}]})");
+    const LayeredBSDF bsdf(stack);
+    Accumulator pixel;
+    Rng rng(1, 1);
+    const Vec3 wo = direction_from_degrees(30, 0);
+    for (int i = 0; i < 100000; ++i) {
+        Spectrum L(0.0);
+        if (const auto s = bsdf.sample(wo, rng)) L += s->weight * power_heuristic(s->pdf, uniform_sphere_pdf());
+        const Vec3 wl = sample_uniform_sphere(rng.next(), rng.next());
+        L += bsdf.eval(wl, wo, rng) * (std::abs(wl.z) * power_heuristic(uniform_sphere_pdf(), bsdf.pdf(wo, wl)) /
+                                       uniform_sphere_pdf());
+        pixel.add(L);
+    }
+    EXPECT_TRUE(agree(pixel.measured(), Measured(Spectrum{0.3, 0.6, 0.9})));
+}
+
+// ----------------------------------------------------------------- delta
+
+TEST(Delta, SmoothCoatPutsTheFresnelFractionIntoTheDeltaLobe) {
+    const LayeredBSDF bsdf(example("plastic"), quick_options());
+    for (double theta : {0.0, 45.0, 75.0, 88.0}) {
+        const Vec3 wo = direction_from_degrees(theta, 0);
+        const double F = fresnel_dielectric(wo.z, 1.5);
+        Rng rng(21, std::uint64_t(theta));
+        const int n = 200000;
+        int delta = 0;
+        for (int i = 0; i < n; ++i) {
+            const auto s = bsdf.sample(wo, rng);
+            if (s && s->delta) {
+                ++delta;
+                ASSERT_NEAR(s->wi.z, wo.z, 1e-12);
+                ASSERT_TRUE(close_relative(s->weight, Spectrum(1.0), 1e-12));  // F |cos| / (F |cos|)
+                ASSERT_EQ(s->pdf, 0.0);
+                ASSERT_TRUE(s->reflection);
+            }
+        }
+        const double sigma = std::sqrt(F * (1 - F) / n);
+        EXPECT_NEAR(double(delta) / n, F, 4 * sigma + 1e-12) << "theta " << theta;
+    }
+}
+
+TEST(Delta, NoDeltaSamplesWithoutADeltaLobe) {
+    for (const char* name : {"rough-plastic", "semi-infinite", "translucent-sheet"}) {
+        const LayeredBSDF bsdf(example(name), quick_options());
+        Rng rng(4, 4);
+        for (int i = 0; i < 20000; ++i) {
+            const auto s = bsdf.sample(direction_from_degrees(30, 0), rng);
+            ASSERT_FALSE(s && s->delta) << name;
+        }
+        EXPECT_EQ(bsdf.delta_probability(direction_from_degrees(30, 0)), 0.0) << name;
+    }
+}
+
+// -------------------------------------------------------- eval_and_sample
+
+TEST(EvalAndSample, BothOutputsUnbiased) {
+    const Stack stack = example("rough-plastic");
+    const LayeredBSDF bsdf(stack, quick_options());
+    const Vec3 wo = direction_from_degrees(40, 0), wl = direction_from_degrees(25, 120);
+    Accumulator f, albedo;
+    Rng rng(8, 8);
+    for (int i = 0; i < 200000; ++i) {
+        const auto r = bsdf.eval_and_sample(wl, wo, rng);
+        f.add(r.f);
+        albedo.add(r.sample ? r.sample->weight : Spectrum(0.0));
+    }
+    EXPECT_TRUE(agree(f.measured(), run_eval(stack, wl, wo, 1 << 19, 5)));
+    const auto a = estimate_albedo(stack, wo, fixed_run(1 << 19, 6));
+    EXPECT_TRUE(agree(albedo.measured(), a.R));
+}
+
+}  // namespace
+}  // namespace strata::test
