@@ -90,7 +90,7 @@ void run_slice(const SliceArgs& a) {
                 }
                 out << fmt::format("{},{},{:.6g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n",
                                    method_name(m), trans ? "T" : "R", t, v.average(),
-                                   std::sqrt((e * e).average() / double(kChannels)), v[0], v[1 % kChannels],
+                                   e.average() /* an upper bound: the channels share walks */, v[0], v[1 % kChannels],
                                    v[2 % kChannels], e[0], e[1 % kChannels], e[2 % kChannels]);
                 progress.update(double(done + 1) / total);
             }

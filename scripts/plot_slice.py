@@ -1,0 +1,67 @@
+#!/usr/bin/python3
+"""Plot one or more `strata slice` CSV files: f |cos theta_o| against the
+signed outgoing angle, reflection and transmission halves side by side, one
+line per (file, method) with a +-2 standard error band.
+
+    scripts/plot_slice.py a.csv [b.csv ...] -o plot.png [--log] [--title T]
+"""
+import argparse
+import csv
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def read(path):
+    series = {}
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            key = (row["method"], row["side"])
+            s = series.setdefault(key, ([], [], []))
+            s[0].append(float(row["theta_o"]))
+            s[1].append(float(row["value"]))
+            s[2].append(float(row["stderr"]))
+    return series
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("csv", nargs="+")
+    ap.add_argument("-o", "--output", required=True)
+    ap.add_argument("--log", action="store_true", help="logarithmic value axis")
+    ap.add_argument("--title", default=None)
+    a = ap.parse_args()
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.4), sharey=True)
+    for path in a.csv:
+        label_file = os.path.splitext(os.path.basename(path))[0] if len(a.csv) > 1 else None
+        for (method, side), (t, v, e) in sorted(read(path).items()):
+            ax = axes[0 if side == "R" else 1]
+            label = f"{label_file} {method}" if label_file else method
+            line, = ax.plot(t, v, lw=1.2, label=label)
+            lo = [x - 2 * s for x, s in zip(v, e)]
+            hi = [x + 2 * s for x, s in zip(v, e)]
+            ax.fill_between(t, lo, hi, color=line.get_color(), alpha=0.25, lw=0)
+    for ax, name in zip(axes, ["reflection", "transmission"]):
+        ax.set_title(name, fontsize=10)
+        ax.set_xlabel("signed theta_o (deg); + = away from wi")
+        ax.set_xlim(-90, 90)
+        ax.grid(alpha=0.3)
+        if a.log:
+            ax.set_yscale("log")
+    axes[0].set_ylabel("f |cos theta_o|  (band: +-2 s.e.)")
+    axes[0].legend(fontsize=8)
+    if a.title:
+        fig.suptitle(a.title, fontsize=11)
+    fig.tight_layout()
+    tmp = a.output + ".tmp.png"
+    fig.savefig(tmp, dpi=90)
+    os.replace(tmp, a.output)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
