@@ -16,7 +16,7 @@ namespace strata::bdpt {
 
 /// One vertex of a subpath, described in that subpath's own direction of travel.
 struct Vertex {
-    Spectrum beta{1.0};      ///< throughput on arrival, before this vertex scatters
+    Spectrum beta = Spectrum(1.0);  ///< throughput on arrival, before this vertex scatters
     double z = 0;            ///< depth
     int iface = -1;          ///< interface index, or -1 for a medium vertex
     int slab = -1;           ///< slab of a medium vertex
