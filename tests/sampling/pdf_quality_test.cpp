@@ -1,0 +1,79 @@
+// How close is pdf() to the density sample() really draws? The L1 distance
+// between the two, measured on a (theta, phi) grid for every example
+// material with the default fit, printed and bounded (a regression guard).
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "strata/bsdf.h"
+#include "strata/material_io.h"
+#include "support/sphere_histogram.h"
+
+namespace strata::test {
+namespace {
+
+struct L1 {
+    double distance = 0, noise_floor = 0;
+};
+
+// Both densities are those of successful non-delta samples, so each bin
+// mass is a probability; the noise floor is the expected L1 of a histogram
+// of this size against its own exact density.
+L1 l1_distance(const LayeredBSDF& bsdf, const Vec3& wo, int n) {
+    const SphereGrid grid(45, 90);
+    const Stack& st = bsdf.stack();
+    const Interface& entry = st.interface(wo.z > 0 ? 0 : st.num_interfaces() - 1);
+    const double S = bsdf.pdf_model().success_probability(wo);
+    auto exits = [&](const Vec3& w) { return st.num_interfaces() == 1 || w.z * wo.z > 0; };
+    const bool exact_entry = !entry.delta();
+    std::vector<double> model = grid.integrate(
+        [&](const Vec3& w) {
+            const double p = bsdf.pdf(wo, w);
+            return exact_entry && exits(w) ? p - entry.pdf(wo, w) / S : p;
+        },
+        3);
+    if (exact_entry) {  // the possibly sharp first-exit lobe, by sampling it
+        Rng rng(3, 1);
+        const int m = 1 << 21;
+        for (int i = 0; i < m; ++i) {
+            const auto s = entry.sample(wo, rng.next(), rng.next(), rng.next(), TransportMode::Radiance);
+            if (s && s->pdf > 0 && exits(s->wi)) model[std::size_t(grid.bin(s->wi))] += 1.0 / m / S;
+        }
+    }
+    std::vector<double> actual(model.size(), 0.0);
+    Rng rng(77, 7);
+    int ok = 0;
+    for (int i = 0; i < n; ++i) {
+        const auto s = bsdf.sample(wo, rng);
+        if (!s) continue;
+        ++ok;
+        if (!s->delta) actual[std::size_t(grid.bin(s->wi))] += 1;
+    }
+    L1 r;
+    for (std::size_t b = 0; b < model.size(); ++b) {
+        const double a = actual[b] / ok;
+        r.distance += std::abs(model[b] - a);
+        r.noise_floor += std::sqrt(2 * a / (3.14159265358979 * ok));
+    }
+    return r;
+}
+
+TEST(PdfQuality, L1DistanceToTheSampledDensityOnTheExamples) {
+    for (const char* name : {"plastic", "rough-plastic", "coated-gold", "lacquered-copper", "car-paint",
+                             "translucent-sheet", "semi-infinite"}) {
+        const LayeredBSDF bsdf(
+            Stack(load_material(std::string(STRATA_SOURCE_DIR) + "/examples/materials/" + name + ".json")));
+        for (double theta : {20.0, 60.0}) {
+            const L1 r = l1_distance(bsdf, direction_from_degrees(theta, 10), 400000);
+            std::printf("[ L1 ] %-18s theta_o %4.0f  L1 = %.4f  (histogram noise floor %.4f)\n", name, theta, r.distance,
+                        r.noise_floor);
+            EXPECT_LT(r.distance, 0.2) << name;  // measured 0.08-0.18 (noise floor 0.06-0.09)
+        }
+    }
+}
+
+}  // namespace
+}  // namespace strata::test
