@@ -1,0 +1,117 @@
+// The command line's machine-readable output: `strata eval --json` and
+// `strata albedo --json` print exactly one JSON object with the documented
+// keys, and their numbers are the library's (same seed, same samples).
+#include <array>
+#include <cstdio>
+#include <memory>
+#include <set>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "strata/estimators.h"
+#include "strata/material_io.h"
+#include "support/stats.h"
+
+using namespace strata;
+using nlohmann::json;
+
+namespace {
+
+struct Output {
+    int status;
+    std::string out;
+};
+// stdout of a command (stderr passes through to the test log).
+Output capture(const std::string& args) {
+    const std::string cmd = std::string("'") + STRATA_BINARY + "' " + args;
+    std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
+    if (!pipe) return {-1, ""};
+    std::string out;
+    std::array<char, 4096> buf{};
+    std::size_t n;
+    while ((n = std::fread(buf.data(), 1, buf.size(), pipe.get())) > 0) out.append(buf.data(), n);
+    const int status = pclose(pipe.release());
+    return {status, out};
+}
+
+std::string example(const char* name) { return std::string(STRATA_SOURCE_DIR) + "/examples/materials/" + name; }
+
+std::set<std::string> keys_of(const json& j) {
+    std::set<std::string> k;
+    for (const auto& [key, v] : j.items()) k.insert(key);
+    return k;
+}
+
+Spectrum spectrum_of(const json& a) {
+    EXPECT_TRUE(a.is_array() && a.size() == 3) << a.dump();
+    Spectrum s;
+    for (std::size_t c = 0; c < 3 && c < a.size(); ++c) s[c] = a[c].get<double>();
+    return s;
+}
+
+// The whole of stdout is one JSON object on one line.
+json single_object(const std::string& out) {
+    EXPECT_FALSE(out.empty());
+    EXPECT_EQ(out.back(), '\n');
+    EXPECT_EQ(out.find('\n'), out.size() - 1) << "more than one line on stdout:\n" << out;
+    json j;
+    EXPECT_NO_THROW(j = json::parse(out)) << out;
+    EXPECT_TRUE(j.is_object()) << out;
+    return j;
+}
+
+}  // namespace
+
+TEST(Cli, EvalJsonIsOneObjectWithTheLibraryValue) {
+    const std::string file = example("rough-plastic.json");
+    const Output o = capture("eval '" + file + "' --wi 30,0 --wo 45,120 --samples 20000 --seed 9 --json");
+    ASSERT_EQ(o.status, 0) << o.out;
+    const json j = single_object(o.out);
+    EXPECT_EQ(keys_of(j), (std::set<std::string>{"value", "stderr", "samples", "seconds", "method"}));
+    EXPECT_EQ(j["samples"].get<std::uint64_t>(), 20000u);
+    EXPECT_EQ(j["method"], "uni");
+    EXPECT_GE(j["seconds"].get<double>(), 0.0);
+
+    const Stack stack(load_material(file));
+    const Estimate e = test::run_eval(stack, direction_from_degrees(30, 0), direction_from_degrees(45, 120), 20000, 9);
+    EXPECT_TRUE(test::close_relative(spectrum_of(j["value"]), e.mean, 1e-12));
+    EXPECT_TRUE(test::close_relative(spectrum_of(j["stderr"]), e.stderr_, 1e-12));
+    EXPECT_GT(e.mean.max(), 0);
+}
+
+TEST(Cli, AlbedoJsonIsOneObjectWithTheLibraryValues) {
+    const std::string file = example("translucent-sheet.json");
+    const Output o = capture("albedo '" + file + "' --theta 30 --samples 30000 --seed 4 --json");
+    ASSERT_EQ(o.status, 0) << o.out;
+    const json j = single_object(o.out);
+    EXPECT_EQ(keys_of(j), (std::set<std::string>{"R", "T", "R_stderr", "T_stderr", "samples", "seconds"}));
+    EXPECT_EQ(j["samples"].get<std::uint64_t>(), 30000u);
+
+    const Stack stack(load_material(file));
+    const AlbedoEstimate a = test::run_albedo(stack, direction_from_degrees(30, 0), 30000, 4);
+    EXPECT_TRUE(test::close_relative(spectrum_of(j["R"]), a.R.mean, 1e-12));
+    EXPECT_TRUE(test::close_relative(spectrum_of(j["T"]), a.T.mean, 1e-12));
+    EXPECT_TRUE(test::close_relative(spectrum_of(j["R_stderr"]), a.R.stderr_, 1e-12));
+    EXPECT_TRUE(test::close_relative(spectrum_of(j["T_stderr"]), a.T.stderr_, 1e-12));
+    EXPECT_GT(a.T.mean.max(), 0);  // the sheet transmits
+}
+
+TEST(Cli, HumanReadableOutputIsNotJson) {
+    const Output o = capture("eval '" + example("plastic.json") + "' --wi 10 --wo 20 --samples 1000");
+    ASSERT_EQ(o.status, 0);
+    EXPECT_NE(o.out.find("f"), std::string::npos);
+    EXPECT_THROW((void)json::parse(o.out), json::parse_error);
+}
+
+TEST(Cli, BadArgumentsFailWithoutStdout) {
+    for (const char* args : {"eval EXAMPLE --wi abc --wo 0", "eval EXAMPLE --wi 0 --wo 200", "eval EXAMPLE --wi 0",
+                             "albedo EXAMPLE --theta 30 --samples 0", "eval EXAMPLE --wi 0 --wo 0 --method magic"}) {
+        std::string a = args;
+        a.replace(a.find("EXAMPLE"), 7, "'" + example("plastic.json") + "'");
+        const Output o = capture(a + " 2>/dev/null");
+        EXPECT_NE(o.status, 0) << a;
+        EXPECT_EQ(o.out, "") << a;
+    }
+}

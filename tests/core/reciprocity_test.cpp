@@ -1,0 +1,101 @@
+// Reciprocity of the layered BSDF, from independent estimates of both
+// argument orders (different seeds).
+//
+// Transmission: the radiance BSDF is not symmetric across different
+// exterior indices. The invariant is the "basic" throughput of a path, which
+// is symmetric: for one interface Walter's BTDF is
+//     f(i -> o) = eta_o^2 * S(i, o),  S symmetric in (i, eta_i) <-> (o, eta_o),
+// where i points to the light (index eta_i on its side) and o to the viewer.
+// A layered path is a product of such factors; the inner eta^2 factors
+// telescope (each interior eta_k^2 enters once as eta_o and once cancels as
+// eta_i), leaving f(wi -> wo) = eta(wo)^2 S_stack(wi, wo). Hence
+//     f(wi, wo) / eta(wo)^2 = f(wo, wi) / eta(wi)^2,
+// with eta(w) the exterior index on w's side (top if w.z > 0, else bottom).
+// (Check: light from air into glass, radiance grows by n^2 into the glass,
+// so f(air -> glass) is the larger one, by exactly n_glass^2 / n_air^2.)
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "support/stacks.h"
+#include "support/stats.h"
+
+using namespace strata;
+
+namespace {
+
+const std::vector<const char*> kStacks = {
+    R"({"layers": [
+        {"type": "dielectric", "roughness": 0.3},
+        {"type": "medium", "ior": 1.5, "thickness": 0.5, "sigma_t": [0.5, 1.0, 2.0], "albedo": [0.9, 0.7, 0.95], "g": 0.3},
+        {"type": "diffuse", "reflectance": [0.6, 0.5, 0.4]}]})",
+    R"({"top": {"ior": 1.2}, "layers": [
+        {"type": "dielectric", "roughness": [0.2, 0.4], "distribution": "beckmann", "shadowing": "separable"},
+        {"type": "medium", "ior": 1.4, "thickness": 1.0, "sigma_t": 0.3, "albedo": 0.8, "g": -0.2},
+        {"type": "conductor", "eta": [0.2, 0.92, 1.1], "k": [3.9, 2.45, 2.14], "roughness": [0.3, 0.15]}]})",
+    R"({"top": {"ior": 1.0}, "bottom": {"ior": 1.33}, "layers": [
+        {"type": "dielectric", "roughness": 0.25},
+        {"type": "medium", "ior": 1.6, "thickness": 0.8, "sigma_t": [0.4, 0.8, 1.6], "albedo": 0.9, "g": 0.5},
+        {"type": "dielectric", "roughness": [0.35, 0.15], "distribution": "beckmann"}]})",
+    R"({"top": {"ior": 1.2}, "bottom": {"ior": 1.0}, "layers": [
+        {"type": "dielectric", "roughness": 0},
+        {"type": "medium", "ior": 1.3, "thickness": 0.3, "sigma_t": 0.7, "albedo": 0.95, "g": 0.0},
+        {"type": "dielectric", "roughness": 0.4},
+        {"type": "medium", "ior": 1.8, "thickness": 0.6, "sigma_t": [1.0, 0.5, 0.2], "albedo": [0.99, 0.9, 0.8], "g": 0.6},
+        {"type": "dielectric", "roughness": 0.2}]})",
+};
+
+double exterior_ior(const Stack& s, const Vec3& w) { return w.z > 0 ? s.top_ior() : s.bottom_ior(); }
+
+}  // namespace
+
+TEST(Reciprocity, ReflectionIsSymmetric) {
+    const std::vector<std::pair<Vec3, Vec3>> pairs = {
+        {direction_from_degrees(20, 0), direction_from_degrees(55, 140)},
+        {direction_from_degrees(70, 30), direction_from_degrees(35, 250)},
+        {direction_from_degrees(80, 0), direction_from_degrees(78, 180)},
+        {direction_from_degrees(140, 0), direction_from_degrees(110, 200)},  // below (transmissive stacks only)
+    };
+    std::uint64_t seed = 1;
+    int compared = 0;
+    for (const char* text : kStacks) {
+        const Stack stack = test::stack_from_json(text);
+        for (const auto& [a, b] : pairs) {
+            if (a.z < 0 && !stack.transmissive()) continue;
+            const Estimate ab = test::run_eval(stack, a, b, 1 << 16, ++seed);
+            const Estimate ba = test::run_eval(stack, b, a, 1 << 16, ++seed);
+            EXPECT_GT(ab.mean.max(), 0);
+            EXPECT_TRUE(test::agree(ab, ba)) << text << "\n wi.z=" << a.z << " wo.z=" << b.z;
+            ++compared;
+        }
+    }
+    EXPECT_EQ(compared, 4 + 4 + 3 + 3);
+}
+
+TEST(Reciprocity, TransmissionFollowsTheEtaSquaredRelation) {
+    const std::vector<std::pair<Vec3, Vec3>> pairs = {
+        {direction_from_degrees(30, 0), direction_from_degrees(160, 180)},
+        {direction_from_degrees(60, 40), direction_from_degrees(130, 250)},
+        {direction_from_degrees(5, 0), direction_from_degrees(100, 90)},
+    };
+    std::uint64_t seed = 100;
+    int compared = 0;
+    for (const char* text : kStacks) {
+        const Stack stack = test::stack_from_json(text);
+        if (!stack.transmissive()) continue;
+        for (const auto& [a, b] : pairs) {
+            const Estimate ab = test::run_eval(stack, a, b, 1 << 16, ++seed);
+            const Estimate ba = test::run_eval(stack, b, a, 1 << 16, ++seed);
+            EXPECT_GT(ab.mean.max(), 0);
+            const double sa = 1.0 / (exterior_ior(stack, b) * exterior_ior(stack, b));
+            const double sb = 1.0 / (exterior_ior(stack, a) * exterior_ior(stack, a));
+            const test::Measured lhs(ab.mean * sa, ab.stderr_ * sa), rhs(ba.mean * sb, ba.stderr_ * sb);
+            EXPECT_TRUE(test::agree(lhs, rhs)) << text << "\n wi.z=" << a.z << " wo.z=" << b.z;
+            // The relation is not vacuous here: the two raw values differ.
+            EXPECT_NE(stack.top_ior(), stack.bottom_ior());
+            ++compared;
+        }
+    }
+    EXPECT_EQ(compared, 6);
+}
