@@ -1,0 +1,47 @@
+// Cost of the renderer-facing calls: ns per sample(), pdf() and eval() on the examples.
+#include <map>
+#include <memory>
+#include <string>
+
+#include <benchmark/benchmark.h>
+
+#include "strata/bsdf.h"
+#include "strata/material_io.h"
+
+namespace {
+
+const strata::LayeredBSDF& bsdf_for(const std::string& name) {
+    static std::map<std::string, std::unique_ptr<strata::LayeredBSDF>> cache;
+    auto& p = cache[name];
+    if (!p) p = std::make_unique<strata::LayeredBSDF>(
+                strata::Stack(strata::load_material(std::string(STRATA_SOURCE_DIR) + "/examples/materials/" + name + ".json")));
+    return *p;
+}
+
+void BM_Sample(benchmark::State& state, const char* name) {
+    const auto& b = bsdf_for(name);
+    strata::Rng rng(1, 2);
+    const strata::Vec3 wo = strata::direction_from_degrees(40, 0);
+    for (auto _ : state) benchmark::DoNotOptimize(b.sample(wo, rng));
+}
+void BM_Pdf(benchmark::State& state, const char* name) {
+    const auto& b = bsdf_for(name);
+    strata::Rng rng(1, 2);
+    const strata::Vec3 wo = strata::direction_from_degrees(40, 0);
+    for (auto _ : state) {
+        const double t = rng.next() * 3.14159, p = rng.next() * 6.28318;
+        benchmark::DoNotOptimize(b.pdf(wo, strata::spherical_direction(t, p)));
+    }
+}
+void BM_FitPdfModel(benchmark::State& state, const char* name) {
+    const strata::Stack st(strata::load_material(std::string(STRATA_SOURCE_DIR) + "/examples/materials/" + name + ".json"));
+    for (auto _ : state) benchmark::DoNotOptimize(strata::PdfModel(st));
+}
+
+}  // namespace
+
+BENCHMARK_CAPTURE(BM_Sample, rough_plastic, "rough-plastic");
+BENCHMARK_CAPTURE(BM_Sample, car_paint, "car-paint");
+BENCHMARK_CAPTURE(BM_Pdf, rough_plastic, "rough-plastic");
+BENCHMARK_CAPTURE(BM_Pdf, car_paint, "car-paint");
+BENCHMARK_CAPTURE(BM_FitPdfModel, rough_plastic, "rough-plastic")->Unit(benchmark::kMillisecond)->Iterations(2);
