@@ -1,0 +1,122 @@
+// Bidirectional estimator benchmarks (issue 3).
+// 1. Weights: ns per eval of bdpt and bdpt-naive with the walks capped at
+//    L = 4, 16, 64, 256 vertices in a thick albedo-1 slab (the cap is a
+//    benchmark setting that makes paths long; it biases the estimate).
+// 2. Efficiency = 1 / (relative variance x time per sample), bdpt vs uni at
+//    fixed direction pairs: counters "rel_var" and "efficiency" (per second).
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <limits>
+
+#include "strata/estimators.h"
+
+namespace {
+
+using namespace strata;
+
+InterfaceDesc rough(double a) {
+    InterfaceDesc i;
+    i.alpha_x = i.alpha_y = a;
+    return i;
+}
+Slab medium(double ior, double thick, double sigma, double albedo, double g) {
+    Slab s;
+    s.ior = ior;
+    s.thickness = thick;
+    s.sigma_t = Spectrum(sigma);
+    s.albedo = Spectrum(albedo);
+    s.phase = HenyeyGreenstein(g);
+    return s;
+}
+
+StackDesc long_path_slab() {
+    StackDesc d;
+    InterfaceDesc base;
+    base.kind = InterfaceDesc::Kind::Diffuse;
+    base.reflectance = Spectrum(0.9);
+    d.interfaces = {rough(0.3), base};
+    d.slabs = {medium(1.5, 1000.0, 1.0, 1.0, 0.0)};
+    return d;
+}
+
+// Thick bright slab (optical depth 4, albedo 0.95) under a rough coat over a diffuse base.
+StackDesc thick_bright() {
+    StackDesc d = long_path_slab();
+    d.interfaces[1].reflectance = Spectrum(0.6);
+    d.slabs = {medium(1.5, 4.0, 1.0, 0.95, 0.0)};
+    return d;
+}
+// Rough conductor under a rough coat (clear slab).
+StackDesc coated_conductor() {
+    StackDesc d;
+    InterfaceDesc metal = rough(0.3);
+    metal.kind = InterfaceDesc::Kind::Conductor;
+    metal.eta = Spectrum({0.2, 0.9, 1.1});
+    metal.k = Spectrum({3.9, 2.4, 2.2});
+    d.interfaces = {rough(0.1), metal};
+    d.slabs = {medium(1.5, 0.5, 0.0, 1.0, 0.0)};
+    return d;
+}
+// Thin transmissive sheet.
+StackDesc thin_sheet() {
+    StackDesc d;
+    d.interfaces = {rough(0.2), rough(0.2)};
+    d.slabs = {medium(1.5, 0.1, 1.0, 0.9, 0.3)};
+    return d;
+}
+
+void BM_Weights(benchmark::State& state, Method m) {
+    static const Stack stack(long_path_slab());
+    WalkOptions opt;
+    opt.max_depth = int(state.range(0));
+    Rng rng(7);
+    const Vec3 wi = direction_from_degrees(30, 0), wo = direction_from_degrees(45, 180);
+    Spectrum sum(0.0);
+    for (auto _ : state) {
+        sum += eval_sample(m, stack, wi, wo, rng, opt);
+        benchmark::DoNotOptimize(sum);
+    }
+    state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK_CAPTURE(BM_Weights, bdpt, Method::Bdpt)->Arg(4)->Arg(16)->Arg(64)->Arg(256)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Weights, bdpt_naive, Method::BdptNaive)->Arg(4)->Arg(16)->Arg(64)->Arg(256)->Unit(benchmark::kMicrosecond);
+
+// Efficiency counter: relative variance (mean over channels of var / mean^2)
+// of single samples, times the measured seconds per sample.
+void efficiency(benchmark::State& state, const StackDesc& desc, Method m, const Vec3& wi, const Vec3& wo) {
+    const Stack stack(desc);
+    Rng rng(11);
+    double n = 0;
+    Spectrum mean(0.0), m2(0.0);
+    const auto t0 = std::chrono::steady_clock::now();
+    for (auto _ : state) {
+        const Spectrum x = eval_sample(m, stack, wi, wo, rng);
+        n += 1;
+        const Spectrum delta = x - mean;
+        mean += delta / n;
+        m2 += delta * (x - mean);
+    }
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    double rel = 0;
+    for (std::size_t c = 0; c < Spectrum::size(); ++c) rel += m2[c] / (n - 1) / (mean[c] * mean[c]);
+    rel /= double(Spectrum::size());
+    state.counters["rel_var"] = rel;
+    state.counters["us_per_sample"] = 1e6 * secs / n;
+    state.counters["efficiency"] = 1.0 / (rel * secs / n);
+}
+
+const Vec3 kWi = direction_from_degrees(30, 0), kWo = direction_from_degrees(45, 180);
+void BM_Eff_ThickBright(benchmark::State& s, Method m) { efficiency(s, thick_bright(), m, kWi, kWo); }
+void BM_Eff_CoatedConductor(benchmark::State& s, Method m) { efficiency(s, coated_conductor(), m, kWi, kWo); }
+void BM_Eff_ThinSheet(benchmark::State& s, Method m) {
+    efficiency(s, thin_sheet(), m, kWi, direction_from_degrees(150, 30));
+}
+BENCHMARK_CAPTURE(BM_Eff_ThickBright, uni, Method::Uni)->Iterations(400000);
+BENCHMARK_CAPTURE(BM_Eff_ThickBright, bdpt, Method::Bdpt)->Iterations(40000);
+BENCHMARK_CAPTURE(BM_Eff_CoatedConductor, uni, Method::Uni)->Iterations(400000);
+BENCHMARK_CAPTURE(BM_Eff_CoatedConductor, bdpt, Method::Bdpt)->Iterations(100000);
+BENCHMARK_CAPTURE(BM_Eff_ThinSheet, uni, Method::Uni)->Iterations(400000);
+BENCHMARK_CAPTURE(BM_Eff_ThinSheet, bdpt, Method::Bdpt)->Iterations(100000);
+
+}  // namespace
