@@ -17,7 +17,10 @@ public:
 
     constexpr BasicSpectrum() : c_{} {}
     constexpr explicit BasicSpectrum(double v) { c_.fill(v); }
+    // One value broadcasts: brace-initialised members like `Spectrum albedo{1.0}`
+    // pick this constructor, and must mean grey 1, not [1, 0, 0].
     constexpr BasicSpectrum(std::initializer_list<double> values) : c_{} {
+        if (values.size() == 1) { c_.fill(*values.begin()); return; }
         std::size_t i = 0;
         for (double v : values) if (i < N) c_[i++] = v;
     }
