@@ -95,6 +95,7 @@ void run_render(const RenderArgs& a) {
     const RenderStats& st = r.stats;
     if (a.json) {
         nlohmann::json j = {{"seconds", st.seconds},
+                            {"setup_seconds", st.setup_seconds},
                             {"samples_per_second", st.samples_per_second},
                             {"mean", to_json(st.object_mean)},
                             {"width", s.width},
@@ -107,8 +108,8 @@ void run_render(const RenderArgs& a) {
         std::puts(j.dump().c_str());
         return;
     }
-    fmt::print("{}x{} @ {} spp  {:.2f} s  {:.3g} samples/s  {:.2f} BSDF queries per shading point  object mean {}\n",
-               s.width, s.height, s.spp, st.seconds, st.samples_per_second, st.bsdf_queries_per_shading_point(),
+    fmt::print("{}x{} @ {} spp  {:.2f} s (pdf fit {:.2f} s)  {:.3g} samples/s  {:.2f} BSDF queries per shading point  object mean {}\n",
+               s.width, s.height, s.spp, st.seconds, st.setup_seconds, st.samples_per_second, st.bsdf_queries_per_shading_point(),
                format_spectrum(st.object_mean));
 }
 }  // namespace

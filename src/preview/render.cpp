@@ -168,6 +168,7 @@ RenderResult render(const MaterialTemplate& material, const Environment& env, co
     opt.pdf = s.pdf;
     const LayeredBSDF base(Stack(material.base), opt);
     const Scene scene(s.scene, double(s.width) / double(s.height));
+    const double setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const Tracer tracer{scene, env, base, material, s};
 
     const std::size_t npix = std::size_t(s.width) * std::size_t(s.height);
@@ -251,6 +252,7 @@ RenderResult render(const MaterialTemplate& material, const Environment& env, co
     st.shading_points = shading;
     st.bsdf_queries = queries;
     st.bounce_capped = capped;
+    st.setup_seconds = setup;
     st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     st.samples_per_second = double(npix) * s.spp / std::max(st.seconds, 1e-9);
     return out;

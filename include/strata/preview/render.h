@@ -36,6 +36,7 @@ struct RenderSettings {
 
 struct RenderStats {
     double seconds = 0;
+    double setup_seconds = 0;          ///< one-time part of seconds: the MIS pdf fit
     double samples_per_second = 0;     ///< camera samples (paths) per second
     Spectrum object_mean{0.0};         ///< mean radiance of camera samples whose primary ray hits the object
     std::uint64_t object_samples = 0;
