@@ -148,7 +148,7 @@ void trace_subpath(const Stack& stack, const Vec3& w_start, TransportMode mode, 
     fill_reverse_pdfs(stack, path);
 }
 
-Connection connect(const Stack& stack, const Subpath& A, int s, const Subpath& B, int t, int u) {
+Connection connect(const Stack& stack, const Subpath& A, int s, const Subpath& B, int t, int u, bool skip_black) {
     Connection c;
     const Vertex& x = A[std::size_t(s - 1)];
     const Vertex& y = B[std::size_t(t - 1)];
@@ -174,13 +174,14 @@ Connection connect(const Stack& stack, const Subpath& A, int s, const Subpath& B
     const double q = u == 0 ? c.a : c.b;
     if (!(q > 0)) return c;
     const double mu = std::abs(d.z);
+    // Position-free geometry term: |cos| at each interface end, 1/|cos| per depth measure.
+    const double G = (x.medium() ? 1.0 : mu) * (y.medium() ? 1.0 : mu) / mu;
+    c.value = x.beta * fa * stack.transmittance(sa, x.z, sb, y.z, mu) * fb * y.beta * (G / q);
+    if (skip_black && c.value.is_black()) return c;  // nothing to weight: spare the densities
     c.alpha = flight_pdf(stack, sa, x.z, sb, y.z, d, !y.medium());
     c.beta = flight_pdf(stack, sb, y.z, sa, x.z, -d, !x.medium());
     c.rev_a = s >= 2 ? direction_pdf(stack, x, -d, -x.w_in) : 0.0;
     c.rev_b = t >= 2 ? direction_pdf(stack, y, d, -y.w_in) : 0.0;
-    // Position-free geometry term: |cos| at each interface end, 1/|cos| per depth measure.
-    const double G = (x.medium() ? 1.0 : mu) * (y.medium() ? 1.0 : mu) / mu;
-    c.value = x.beta * fa * stack.transmittance(sa, x.z, sb, y.z, mu) * fb * y.beta * (G / q);
     c.valid = true;
     return c;
 }
@@ -287,7 +288,7 @@ Spectrum estimate(const Stack& stack, const Vec3& wi, const Vec3& wo, Rng& rng, 
     for (int s = 1; s <= na; ++s)
         for (int t = 1; t <= nb; ++t)
             for (int u = 0; u < 2; ++u) {
-                const Connection c = connect(stack, A, s, B, t, u);
+                const Connection c = connect(stack, A, s, B, t, u, true);
                 if (!c.valid || c.value.is_black()) continue;
                 double w;
                 if (naive_weights) {

@@ -61,7 +61,10 @@ struct Connection {
     double alpha = 0, beta = 0;   ///< depth densities of B_t from A_s along d, and of A_s from B_t
     double rev_a = 0, rev_b = 0;  ///< reverse direction densities at A_s and B_t given d
 };
-Connection connect(const Stack& stack, const Subpath& A, int s, const Subpath& B, int t, int u);
+/// With skip_black, a connection whose value is zero is reported invalid
+/// before its densities are computed (the estimator's fast path).
+Connection connect(const Stack& stack, const Subpath& A, int s, const Subpath& B, int t, int u,
+                   bool skip_black = false);
 
 /// Per-subpath running sums M[k] (k = 0 .. size-1) of the O(n_i n_o) weights.
 void running_sums(const Subpath& X, std::vector<double>& M);
