@@ -60,23 +60,39 @@ struct ChunkResult {
     Diagnostics diag;
 };
 
+// Chunks run in parallel batches; each batch's results are folded in chunk
+// order into one total, so memory stays bounded (a batch, not one result
+// per chunk: a huge sample count must not allocate without bound) and the
+// answer is bit-identical to merging every chunk in order.
+constexpr std::uint64_t kBatchChunks = 1024;
+
 template <class Body>
 std::vector<ChunkResult> run_chunks(const RunOptions& opt, Body body) {
     const std::uint64_t chunks = (opt.samples + kChunk - 1) / kChunk;
-    std::vector<ChunkResult> results(chunks);
+    std::vector<ChunkResult> total(1), batch(std::size_t(std::min(chunks, kBatchChunks)));
     std::atomic<std::uint64_t> done{0};
     std::mutex progress_mutex;
-    tbb::parallel_for(std::uint64_t(0), chunks, [&](std::uint64_t c) {
-        Rng rng(opt.seed, c);
-        const std::uint64_t begin = c * kChunk, end = std::min(opt.samples, begin + kChunk);
-        for (std::uint64_t i = begin; i < end; ++i) body(rng, results[c]);
-        const std::uint64_t finished = ++done;
-        if (opt.progress) {
-            std::unique_lock lock(progress_mutex, std::try_to_lock);
-            if (lock.owns_lock()) opt.progress(double(finished) / double(chunks), opt.progress_user);
+    for (std::uint64_t first = 0; first < chunks; first += kBatchChunks) {
+        const std::uint64_t count = std::min(kBatchChunks, chunks - first);
+        for (std::uint64_t k = 0; k < count; ++k) batch[k] = ChunkResult{};
+        tbb::parallel_for(std::uint64_t(0), count, [&](std::uint64_t k) {
+            const std::uint64_t c = first + k;
+            Rng rng(opt.seed, c);
+            const std::uint64_t begin = c * kChunk, end = std::min(opt.samples, begin + kChunk);
+            for (std::uint64_t i = begin; i < end; ++i) body(rng, batch[k]);
+            const std::uint64_t finished = ++done;
+            if (opt.progress) {
+                std::unique_lock lock(progress_mutex, std::try_to_lock);
+                if (lock.owns_lock()) opt.progress(double(finished) / double(chunks), opt.progress_user);
+            }
+        });
+        for (std::uint64_t k = 0; k < count; ++k) {
+            total[0].a.merge(batch[k].a);
+            total[0].b.merge(batch[k].b);
+            total[0].diag += batch[k].diag;
         }
-    });
-    return results;
+    }
+    return total;
 }
 
 Estimate finish(const Moments& m, const Diagnostics& diag, double seconds) {

@@ -365,7 +365,7 @@ json parse_json_text(const std::string& text, const std::string& source) {
         fail(source, "JSON nested deeper than " + std::to_string(kMaxNesting) + " levels; not a material file");
     try {
         return json::parse(text);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {  // parse_error, and out_of_range for numbers like 1e400
         fail(source, std::string("not valid JSON: ") + e.what());
     }
 }
@@ -425,7 +425,7 @@ StackDesc parse_material_text(const std::string& text, const std::string& source
     json j;
     try {
         j = json::parse(text);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {  // parse_error, and out_of_range for numbers like 1e400
         fail(source, std::string("not valid JSON: ") + e.what());
     }
     try {

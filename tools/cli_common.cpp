@@ -46,6 +46,9 @@ Vec3 parse_direction(const std::string& text, const std::string& option) {
 
 std::uint64_t positive_count(std::int64_t n, const std::string& option) {
     if (n <= 0) throw UsageError(fmt::format("{}: expected a positive count, got {}", option, n));
+    // Far beyond any useful run (days of compute), and a sure sign of a typo.
+    constexpr std::int64_t kMaxCount = std::int64_t(1) << 40;
+    if (n > kMaxCount) throw UsageError(fmt::format("{}: {} is too large (at most 2^40 = {})", option, n, kMaxCount));
     return std::uint64_t(n);
 }
 

@@ -53,6 +53,7 @@ void register_albedo(CLI::App& app) {
     cmd->add_option("--samples,-n", args->samples, "Number of walks")->capture_default_str();
     cmd->add_option("--seed", args->seed, "Random seed")->capture_default_str();
     cmd->add_option("--max-depth", args->max_depth, "Cap the walk at this many vertices (biased; 0 = off)")
+        ->check(CLI::Range(0, 1 << 30))
         ->capture_default_str();
     cmd->add_flag("--json", args->json, "Print one JSON object");
     cmd->callback([args] { run_albedo(*args); });
