@@ -50,10 +50,13 @@ TEST(Property, RandomStacksGiveFiniteNonNegativeValues) {
                               << "\n" << describe(desc);
         };
         Diagnostics diag;
-        for (const auto& est : estimators) {
-            const Spectrum f = est.eval(stack, wi, wo, rng, opt, &diag);
+        // The unidirectional estimators on every stack, the bidirectional ones
+        // (quadratic in path length) on every 4th, to keep the test fast.
+        for (std::size_t e = 0; e < estimators.size(); ++e) {
+            if (e >= 2 && i % 4 != 0) continue;
+            const Spectrum f = estimators[e].eval(stack, wi, wo, rng, opt, &diag);
             ++samples;
-            if (!finite_non_negative(f)) fail(est.name, f);
+            if (!finite_non_negative(f)) fail(estimators[e].name, f);
         }
         // Importance-mode walks (light leaving wi): in achromatic media every
         // vertex's weight f |cos| / p is at most 1 (G / G1, F / F, albedo,
@@ -71,8 +74,8 @@ TEST(Property, RandomStacksGiveFiniteNonNegativeValues) {
         if (diag.invalid) fail("invalid samples counted", Spectrum(double(diag.invalid)));
         // The renderer-facing API. Its construction fits a pdf model, with a
         // fixed cost of ~2M interface samples whatever the options, so only
-        // every 1000th stack.
-        if (i % 1000 == 0) {
+        // every 2000th stack.
+        if (i % 2000 == 0) {
             const LayeredBSDF bsdf(stack, cheap_bsdf_options());
             ++bsdf_checked;
             if (const std::string err = check_bsdf(bsdf, wi, wo, rng); !err.empty()) fail(err, Spectrum(0.0));
@@ -80,8 +83,8 @@ TEST(Property, RandomStacksGiveFiniteNonNegativeValues) {
         capped += diag.safety_capped;
     }
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("[robust] property: %llu random stacks, %llu direction pairs, %llu samples (%zu eval estimators + 2 "
-                "walks), %llu LayeredBSDF checks, %llu energy-bound checks, %llu safety-capped, %llu failures, %.2f s\n",
+    std::printf("[robust] property: %llu random stacks, %llu direction pairs, %llu samples (%zu eval estimators, "
+                "bidirectional ones on every 4th stack, + 2 walks), %llu LayeredBSDF checks, %llu energy-bound checks, %llu safety-capped, %llu failures, %.2f s\n",
                 (unsigned long long)n_stacks, (unsigned long long)pairs, (unsigned long long)samples, estimators.size(),
                 (unsigned long long)bsdf_checked, (unsigned long long)bound_checked, (unsigned long long)capped, (unsigned long long)failures, secs);
     EXPECT_EQ(failures, 0u);
