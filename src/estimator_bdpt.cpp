@@ -93,6 +93,7 @@ void trace_subpath(const Stack& stack, const Vec3& w_start, TransportMode mode, 
     v.lobes = Lobes::Transmission;  // its reflection is the direct term
     v.delta = stack.interface(entrance).delta();
     if (diag) ++diag->walks;
+    SpectralPath spectral = SpectralPath::start(stack, rng);  // one hero channel per subpath
     const std::uint32_t cap = opt.safety_cap;
     for (std::uint32_t depth = 0;; ++depth) {
         // Sample the direction leaving v.
@@ -129,7 +130,7 @@ void trace_subpath(const Stack& stack, const Vec3& w_start, TransportMode mode, 
         if (!russian_roulette(beta, int(depth), rng)) break;
         const int slab = depart_slab(stack, v, v.w_out);
         if (slab < 0) break;
-        const Flight fl = sample_flight(stack, slab, v.z, v.w_out, rng);
+        const Flight fl = sample_flight(stack, slab, v.z, v.w_out, rng, spectral);
         if (fl.kind == Flight::Kind::Lost) break;
         Vertex nv;
         nv.beta = beta * fl.weight;

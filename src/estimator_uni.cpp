@@ -24,9 +24,17 @@ bool toward_exit(const ExitConnection& ex, const Vec3& d) { return ex.top ? d.z 
 
 }  // namespace
 
-Spectrum eval_walk(const Stack& stack, const Vec3& w_start, const Vec3& w_target, TransportMode mode, Rng& rng,
-                   const WalkOptions& opt, Diagnostics* diag) {
+Spectrum walk_with_nee(const Stack& stack, const Vec3& w_start, const Vec3& w_target, TransportMode mode, Rng& rng,
+                       const WalkOptions& opt, Diagnostics* diag, std::optional<ScatteredDirection>* sampled);
+
+// The walk behind eval_walk and eval_and_scatter. With `sampled` set, it also
+// samples every lobe of the outer interfaces and reports where it leaves the
+// stack: the same walk then both estimates f toward w_target and samples a
+// direction (the estimate stays unbiased: leaving is one more way to end).
+Spectrum walk_with_nee(const Stack& stack, const Vec3& w_start, const Vec3& w_target, TransportMode mode, Rng& rng,
+                       const WalkOptions& opt, Diagnostics* diag, std::optional<ScatteredDirection>* sampled) {
     Spectrum f(0.0);
+    if (sampled) sampled->reset();
     if (!(w_start.z != 0 && w_target.z != 0) || !is_finite(w_start) || !is_finite(w_target)) return f;
     const int n = stack.num_interfaces();
     const bool start_top = w_start.z > 0;
@@ -38,8 +46,17 @@ Spectrum eval_walk(const Stack& stack, const Vec3& w_start, const Vec3& w_target
     ex.iface = exit_top ? 0 : n - 1;
     ex.top = exit_top;
     if (entrance == ex.iface) f += stack.interface(entrance).f(w_start, w_target, mode);
-    if (n == 1) return f;
+    if (n == 1 && !sampled) return f;
     if (diag) ++diag->walks;
+    const Lobes outer_lobes = sampled ? Lobes::All : Lobes::Reflection;
+    bool all_delta = true;
+    if (n == 1) {  // sampling a single interface: one vertex, then out
+        const double uc = rng.next(), u1 = rng.next(), u2 = rng.next();
+        const auto s = stack.interface(0).sample(w_start, uc, u1, u2, mode, Lobes::All);
+        if (s && s->pdf > 0 && s->wi.z != 0)
+            *sampled = ScatteredDirection{s->wi, s->f * (std::abs(s->wi.z) / s->pdf), s->delta};
+        return f;
+    }
 
     const Interface& exit_if = stack.interface(ex.iface);
     ex.slab = exit_top ? 0 : n - 2;
@@ -75,12 +92,13 @@ Spectrum eval_walk(const Stack& stack, const Vec3& w_start, const Vec3& w_target
     // The walk: an interface vertex at the entrance first (transmission only:
     // its reflection is the direct term above), then flights and vertices.
     Spectrum beta(1.0);
+    SpectralPath spectral = SpectralPath::start(stack, rng);
     int j = entrance;    // current interface, when at one
     Vec3 wb = w_start;   // direction back along the walk, at an interface vertex
     int slab = -1;
     double z = stack.depth(entrance);
     Vec3 d;
-    Lobes lobes = Lobes::Transmission;
+    Lobes lobes = sampled ? Lobes::All : Lobes::Transmission;
     bool at_interface = true;
     const std::uint32_t cap = opt.safety_cap;
     for (std::uint32_t depth = 0;; ++depth) {
@@ -100,9 +118,13 @@ Spectrum eval_walk(const Stack& stack, const Vec3& w_start, const Vec3& w_target
             const auto s = I.sample(wb, uc, u1, u2, mode, lobes);
             if (!s || !(s->pdf > 0)) break;
             beta *= s->f * (std::abs(s->wi.z) / s->pdf);
+            all_delta = all_delta && s->delta;
             d = s->wi;
             slab = slab_toward(stack, j, d);
-            if (slab < 0) break;  // cannot happen with the lobes chosen; be safe
+            if (slab < 0) {  // left the stack (only when sampling every outer lobe)
+                if (sampled && beta.is_finite()) *sampled = ScatteredDirection{d, beta, all_delta};
+                break;
+            }
             if (sees_exit) add_exit_hit(beta, slab, z, d, s->pdf, s->delta);
             at_interface = false;
             if (diag) ++diag->vertices;
@@ -117,19 +139,20 @@ Spectrum eval_walk(const Stack& stack, const Vec3& w_start, const Vec3& w_target
         }
         if (!russian_roulette(beta, int(depth), rng)) break;
 
-        const Flight fl = sample_flight(stack, slab, z, d, rng);
+        const Flight fl = sample_flight(stack, slab, z, d, rng, spectral);
         if (fl.kind == Flight::Kind::Lost) break;
         beta *= fl.weight;
         z = fl.z;
         if (fl.kind == Flight::Kind::Interface) {
             j = fl.interface;
             wb = -d;
-            lobes = (j == 0 || j == n - 1) ? Lobes::Reflection : Lobes::All;
+            lobes = (j == 0 || j == n - 1) ? outer_lobes : Lobes::All;
             at_interface = true;
             continue;
         }
         // Medium vertex.
         slab = fl.slab;
+        all_delta = false;
         if (diag) ++diag->vertices;
         const Slab& S = stack.slab(slab);
         if (ex.ws && stack.region(slab) == ex.region) {
@@ -146,6 +169,16 @@ Spectrum eval_walk(const Stack& stack, const Vec3& w_start, const Vec3& w_target
         return Spectrum(0.0);
     }
     return f;
+}
+
+Spectrum eval_walk(const Stack& stack, const Vec3& w_start, const Vec3& w_target, TransportMode mode, Rng& rng,
+                   const WalkOptions& opt, Diagnostics* diag) {
+    return walk_with_nee(stack, w_start, w_target, mode, rng, opt, diag, nullptr);
+}
+
+Spectrum eval_and_scatter(const Stack& stack, const Vec3& wi_light, const Vec3& wo, Rng& rng,
+                          std::optional<ScatteredDirection>& sampled, const WalkOptions& opt, Diagnostics* diag) {
+    return walk_with_nee(stack, wo, wi_light, TransportMode::Radiance, rng, opt, diag, &sampled);
 }
 
 Spectrum eval_uni(const Stack& stack, const Vec3& wi, const Vec3& wo, Rng& rng, const WalkOptions& opt,

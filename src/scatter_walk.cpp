@@ -13,6 +13,7 @@ std::optional<ScatteredDirection> scatter_walk(const Stack& stack, const Vec3& w
     if (w_start.z < 0 && !stack.transmissive()) return std::nullopt;
     if (diag) ++diag->walks;
     Spectrum beta(1.0);
+    SpectralPath spectral = SpectralPath::start(stack, rng);
     bool delta = true;
     int j = w_start.z > 0 ? 0 : n - 1;
     Vec3 wb = w_start, d;
@@ -47,7 +48,7 @@ std::optional<ScatteredDirection> scatter_walk(const Stack& stack, const Vec3& w
                 return std::nullopt;
             }
             if (!russian_roulette(beta, int(depth), rng)) return std::nullopt;
-            const Flight fl = sample_flight(stack, slab, z, d, rng);
+            const Flight fl = sample_flight(stack, slab, z, d, rng, spectral);
             if (fl.kind == Flight::Kind::Lost) return std::nullopt;
             beta *= fl.weight;
             z = fl.z;

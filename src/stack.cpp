@@ -71,6 +71,7 @@ Stack::Stack(const StackDesc& desc) : desc_(desc) {
     }
     const bool semi_infinite = m > 0 && slabs_.back().infinite();
     transmissive_ = !interfaces_.back().opaque() && !semi_infinite;
+    for (const Slab& s : slabs_) chromatic_ = chromatic_ || !s.sigma_t.is_grey();
 }
 
 Spectrum Stack::optical_depth(int slab, double z) const {

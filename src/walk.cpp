@@ -35,26 +35,31 @@ bool crosses_freely(const Stack& stack, int i) {
 }
 }  // namespace
 
-Flight sample_flight(const Stack& stack, int slab, double z, const Vec3& d, Rng& rng) {
+Flight sample_flight(const Stack& stack, int slab, double z, const Vec3& d, Rng& rng, SpectralPath& path) {
     Flight fl;
     const double mu = std::abs(d.z);
     if (!(mu > 0) || slab < 0) return fl;  // horizontal: measure zero, contributes nothing
     fl.weight = Spectrum(1.0);
     fl.pdf = 1.0;
+    // Folds one event with per-channel densities p (and integrand g = albedo * p
+    // for a scatter, p for a crossing) into the path's channel MIS state.
+    auto fold = [&](const Spectrum& p, const Spectrum& g) {
+        const double m = (path.ratio * p).average();
+        fl.weight *= g / m;
+        path.ratio = path.ratio * p / m;
+        fl.pdf *= p.average();
+    };
     for (;;) {
         const Slab& s = stack.slab(slab);
         const int b = boundary_interface(slab, d);
         const double zb = stack.depth(b);
         const double seg = std::abs(z - zb);
         if (!s.clear()) {
-            const std::size_t c = s.sigma_t.is_grey() ? 0 : std::min<std::size_t>(Spectrum::size() - 1, std::size_t(rng.next() * double(Spectrum::size())));
-            const double sig = s.sigma_t[c];
+            const double sig = s.sigma_t[path.hero];
             const double t = sig > 0 ? -std::log1p(-rng.next()) * mu / sig : kInf;
             if (t < seg) {
-                const Spectrum tr = segment_transmittance(s, t, mu);
-                const double p = (s.sigma_t * tr).average() / mu;
-                fl.weight *= s.sigma_t * s.albedo * tr / (mu * p);
-                fl.pdf *= p;
+                const Spectrum p = s.sigma_t * segment_transmittance(s, t, mu) / mu;
+                fold(p, s.albedo * p);
                 fl.kind = Flight::Kind::Scatter;
                 fl.slab = slab;
                 fl.z = d.z < 0 ? z - t : z + t;
@@ -62,9 +67,7 @@ Flight sample_flight(const Stack& stack, int slab, double z, const Vec3& d, Rng&
             }
             if (seg == kInf) { fl.kind = Flight::Kind::Lost; return fl; }
             const Spectrum tr = segment_transmittance(s, seg, mu);
-            const double P = tr.average();
-            fl.weight *= tr / P;
-            fl.pdf *= P;
+            fold(tr, tr);
         } else if (seg == kInf) {
             fl.kind = Flight::Kind::Lost;
             return fl;
@@ -77,6 +80,18 @@ Flight sample_flight(const Stack& stack, int slab, double z, const Vec3& d, Rng&
         fl.z = zb;
         return fl;
     }
+}
+
+Flight sample_flight(const Stack& stack, int slab, double z, const Vec3& d, Rng& rng) {
+    SpectralPath path = SpectralPath::start(stack, rng);
+    return sample_flight(stack, slab, z, d, rng, path);
+}
+
+SpectralPath SpectralPath::start(const Stack& stack, Rng& rng) {
+    SpectralPath p;
+    if (stack.chromatic())
+        p.hero = std::min<std::size_t>(Spectrum::size() - 1, std::size_t(rng.next() * double(Spectrum::size())));
+    return p;
 }
 
 double flight_pdf(const Stack& stack, int slab_a, double z_a, int slab_b, double z_b, const Vec3& d,

@@ -57,6 +57,8 @@ public:
     EvalAndSample eval_and_sample(const Vec3& wi_light, const Vec3& wo, Rng& rng) const;
 
 private:
+    BSDFSample to_bsdf_sample(const Vec3& wo, const ScatteredDirection& s) const;
+
     Stack stack_;
     BSDFOptions options_;
     PdfModel model_;

@@ -57,6 +57,14 @@ struct ScatteredDirection {
 std::optional<ScatteredDirection> scatter_walk(const Stack& stack, const Vec3& w_start, TransportMode mode,
                                                Rng& rng, const WalkOptions& opt = {}, Diagnostics* diag = nullptr);
 
+/// One walk from wo (Radiance mode) that both estimates f(wi_light, wo), as
+/// eval_uni does, and samples an exit direction, as scatter_walk does: the
+/// paper's evalAndSample, for a path tracer's next-event estimation. Both
+/// outputs are unbiased; `sampled` is empty when the walk is absorbed.
+Spectrum eval_and_scatter(const Stack& stack, const Vec3& wi_light, const Vec3& wo, Rng& rng,
+                          std::optional<ScatteredDirection>& sampled, const WalkOptions& opt = {},
+                          Diagnostics* diag = nullptr);
+
 /// A Monte Carlo mean with its standard error.
 struct Estimate {
     Spectrum mean{0.0}, stderr_{0.0};

@@ -53,6 +53,8 @@ public:
     /// True when light can leave through the bottom (last interface a
     /// dielectric and no semi-infinite slab).
     bool transmissive() const { return transmissive_; }
+    /// True when some slab's extinction differs between channels.
+    bool chromatic() const { return chromatic_; }
     /// Slabs joined by index-matched interfaces form one region, crossed by a
     /// single free flight. Connections (NEE, bidirectional) stay in a region.
     int region(int slab) const { return region_[std::size_t(slab)]; }
@@ -76,6 +78,7 @@ private:
     std::vector<int> region_, region_top_, region_bottom_;
     std::vector<Spectrum> tau_top_;  ///< optical depth at the top of each slab
     bool transmissive_ = false;
+    bool chromatic_ = false;
 };
 
 }  // namespace strata

@@ -29,9 +29,25 @@ struct Flight {
     double pdf = 0;        ///< depth density (scatter) or discrete probability (interface)
 };
 
-/// Sample the next vertex along d. Chromatic extinction uses one-sample
-/// spectral MIS: a channel is picked uniformly and the density is the average
-/// over channels, so every channel is estimated without bias.
+/// Path-level one-sample spectral MIS for chromatic extinction: one "hero"
+/// channel, drawn uniformly per walk, samples every free flight, and the
+/// path's density is the average over channels of the densities the walk
+/// would have had with each channel as hero (the balance heuristic over
+/// channels). Path weights then stay bounded by the channel count; drawing a
+/// channel afresh per flight instead multiplies such ratios along the walk
+/// and has heavy-tailed (practically infinite) variance in thick media.
+struct SpectralPath {
+    std::size_t hero = 0;
+    Spectrum ratio{1.0};  ///< per-channel path density over their mean
+    static SpectralPath start(const Stack& stack, Rng& rng);
+};
+
+/// Sample the next vertex along d, updating the walk's spectral state.
+/// Flight::weight is the throughput factor; Flight::pdf is the per-segment
+/// channel-averaged density (flight_pdf), a deterministic proxy used by the
+/// bidirectional MIS weights.
+Flight sample_flight(const Stack& stack, int slab, double z, const Vec3& d, Rng& rng, SpectralPath& path);
+/// The same for a flight on its own (a fresh hero channel for this flight).
 Flight sample_flight(const Stack& stack, int slab, double z, const Vec3& d, Rng& rng);
 
 /// The density sample_flight() would give to the move from (slab_a, z_a) to

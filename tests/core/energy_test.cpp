@@ -98,10 +98,10 @@ TEST(Energy, SmoothNonAbsorbingStacksConserveEnergy) {
 // spectral MIS of sample_flight (a channel drawn afresh at every flight) has
 // heavy-tailed, apparently infinite-variance path weights here: the per-channel
 // weight ratios multiply along long walks. Means of the slow channel drift by
-// many reported sigmas (e.g. 0.70 +- 0.013 for an expected 1). Disabled until
-// the walk uses path-level spectral MIS (one hero channel per walk, path pdf
-// averaged over channels); enable it then: it must pass unchanged.
-TEST(Energy, DISABLED_StronglyChromaticThickStacksConserveEnergy) {
+// many reported sigmas (e.g. 0.70 +- 0.013 for an expected 1). The walk now
+// uses path-level spectral MIS (one hero channel per walk, path pdf averaged
+// over channels, walk.h SpectralPath), and this test guards it.
+TEST(Energy, StronglyChromaticThickStacksConserveEnergy) {
     Rng gen(4242);
     for (int k = 0; k < 8; ++k) {
         const json j = random_stack(gen, false, false, {3.0, 1.0});
