@@ -59,8 +59,6 @@ void register_eval(CLI::App& app);
 void register_albedo(CLI::App& app);
 void register_sample(CLI::App& app);
 void register_pdf(CLI::App& app);
-void register_sample(CLI::App& app);
-void register_pdf(CLI::App& app);
 void register_render(CLI::App& app);
 void register_lobe(CLI::App& app);
 void register_slice(CLI::App& app);

@@ -13,8 +13,6 @@ int main(int argc, char** argv) {
     strata::cli::register_albedo(app);
     strata::cli::register_sample(app);
     strata::cli::register_pdf(app);
-    strata::cli::register_sample(app);
-    strata::cli::register_pdf(app);
     strata::cli::register_render(app);
     strata::cli::register_lobe(app);
     strata::cli::register_slice(app);
