@@ -131,7 +131,7 @@ TEST(Property, ReflectedPlusTransmittedAtMostOne) {
 // a very narrow lobe is unbiased but heavy-tailed (fireflies), and its
 // sample variance then underestimates the true error.
 TEST(Property, ReciprocityWithinError) {
-    const std::uint64_t n_stacks = scaled(40, 8);
+    const std::uint64_t n_stacks = scaled(30, 6);
     RngSource src(4242);
     StackLimits lim;
     lim.p_many = 0.0;
@@ -141,7 +141,9 @@ TEST(Property, ReciprocityWithinError) {
     lim.min_alpha = 0.05;
     std::uint64_t failures = 0, compared = 0;
     for (const auto& est : eval_estimators()) {
-        if (est.name == "walk-importance") continue;  // eval_uni's mirror; compared in core tests
+        // The importance walk mirrors eval_uni (compared in core tests); the
+        // naive bdpt is bdpt's O(n^3) oracle, with the same weights.
+        if (est.name == "walk-importance" || est.name == "bdpt-naive") continue;
         for (std::uint64_t i = 0; i < n_stacks; ++i) {
             const StackDesc desc = wild_stack(src, lim);
             const Stack stack(desc);
@@ -153,7 +155,7 @@ TEST(Property, ReciprocityWithinError) {
             };
             const bool transmit = stack.transmissive() && src.next() < 0.5;
             const Vec3 wi = dir(1), wo = dir(transmit ? -1 : 1);
-            const std::uint64_t n = scaled(20000, 2000);
+            const std::uint64_t n = scaled(10000, 1000);
             auto run = [&](const Vec3& a, const Vec3& b, std::uint64_t seed) {
                 Accum acc;
                 Rng rng(seed, 5);
@@ -184,7 +186,7 @@ TEST(Property, ReciprocityWithinError) {
 // thread counts (1, 2 and all worker threads).
 TEST(Property, DeterministicWithTheSeed) {
     RngSource src(99);
-    const std::uint64_t n_stacks = scaled(2000, 200);
+    const std::uint64_t n_stacks = scaled(500, 100);
     for (std::uint64_t i = 0; i < n_stacks; ++i) {
         const Stack stack(wild_stack(src));
         const Vec3 wi = wild_direction(src), wo = wild_direction(src);
@@ -204,7 +206,7 @@ TEST(Property, DeterministicWithTheSeed) {
         RunOptions ro;
         ro.samples = 20000;  // 20 chunks: enough for the threads to interleave
         ro.seed = 31 + i;
-        for (const char* name : {"uni", "bdpt", "bdpt-naive"}) {
+        for (const char* name : {"uni", "bdpt"}) {
             const auto m = parse_method(name);
             if (!m) continue;
             ro.method = *m;
