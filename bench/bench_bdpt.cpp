@@ -1,7 +1,8 @@
 // Bidirectional estimator benchmarks (issue 3).
 // 1. Weights: ns per eval of bdpt and bdpt-naive with the walks capped at
 //    L = 4, 16, 64, 256 vertices in a thick albedo-1 slab (the cap is a
-//    benchmark setting that makes paths long; it biases the estimate).
+//    benchmark setting that makes paths long; it biases the estimate), with
+//    Russian roulette off so that both subpaths have exactly L vertices.
 // 2. Efficiency = 1 / (relative variance x time per sample), bdpt vs uni at
 //    fixed direction pairs: counters "rel_var" and "efficiency" (per second).
 #include <benchmark/benchmark.h>
@@ -70,6 +71,7 @@ void BM_Weights(benchmark::State& state, Method m) {
     static const Stack stack(long_path_slab());
     WalkOptions opt;
     opt.max_depth = int(state.range(0));
+    opt.russian_roulette = false;  // both subpaths get exactly max_depth vertices
     Rng rng(7);
     const Vec3 wi = direction_from_degrees(30, 0), wo = direction_from_degrees(45, 180);
     Spectrum sum(0.0);

@@ -127,7 +127,7 @@ void trace_subpath(const Stack& stack, const Vec3& w_start, TransportMode mode, 
             if (diag) ++diag->safety_capped;
             break;
         }
-        if (!russian_roulette(beta, int(depth), rng)) break;
+        if (opt.russian_roulette && !russian_roulette(beta, int(depth), rng)) break;
         const int slab = depart_slab(stack, v, v.w_out);
         if (slab < 0) break;
         const Flight fl = sample_flight(stack, slab, v.z, v.w_out, rng, spectral);
@@ -161,26 +161,34 @@ Connection connect(const Stack& stack, const Subpath& A, int s, const Subpath& B
     if (sa < 0 || sb < 0 || stack.region(sa) != stack.region(sb)) return c;
     c.d = d;
     Spectrum fa, fb;
+    // A medium end's phase value is its own density: evaluate it once.
+    auto value_and_pdf = [&](const Vertex& v, const Vec3& w_in, const Vec3& w_out, TransportMode mode, double& pdf) {
+        if (v.medium()) {
+            pdf = stack.slab(v.slab).phase.eval(w_in, w_out);
+            return Spectrum(pdf);
+        }
+        pdf = direction_pdf(stack, v, w_in, w_out);
+        return scatter_value(stack, v, w_in, w_out, mode);
+    };
     if (u == 0) {
         fa = x.f_out;
         c.a = x.pdf_fwd_dir;
-        fb = scatter_value(stack, y, y.w_in, -d, TransportMode::Importance);
-        c.b = direction_pdf(stack, y, y.w_in, -d);
+        fb = value_and_pdf(y, y.w_in, -d, TransportMode::Importance, c.b);
     } else {
         fb = y.f_out;
         c.b = y.pdf_fwd_dir;
-        fa = scatter_value(stack, x, x.w_in, d, TransportMode::Radiance);
-        c.a = direction_pdf(stack, x, x.w_in, d);
+        fa = value_and_pdf(x, x.w_in, d, TransportMode::Radiance, c.a);
     }
     const double q = u == 0 ? c.a : c.b;
     if (!(q > 0)) return c;
     const double mu = std::abs(d.z);
+    const SegmentTransport seg = segment_transport(stack, sa, x.z, sb, y.z, d, x.medium(), y.medium());
     // Position-free geometry term: |cos| at each interface end, 1/|cos| per depth measure.
     const double G = (x.medium() ? 1.0 : mu) * (y.medium() ? 1.0 : mu) / mu;
-    c.value = x.beta * fa * stack.transmittance(sa, x.z, sb, y.z, mu) * fb * y.beta * (G / q);
+    c.value = x.beta * fa * seg.tr * fb * y.beta * (G / q);
     if (skip_black && c.value.is_black()) return c;  // nothing to weight: spare the densities
-    c.alpha = flight_pdf(stack, sa, x.z, sb, y.z, d, !y.medium());
-    c.beta = flight_pdf(stack, sb, y.z, sa, x.z, -d, !x.medium());
+    c.alpha = seg.pdf_ab;
+    c.beta = seg.pdf_ba;
     c.rev_a = s >= 2 ? direction_pdf(stack, x, -d, -x.w_in) : 0.0;
     c.rev_b = t >= 2 ? direction_pdf(stack, y, d, -y.w_in) : 0.0;
     c.valid = true;

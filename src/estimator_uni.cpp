@@ -137,7 +137,7 @@ Spectrum walk_with_nee(const Stack& stack, const Vec3& w_start, const Vec3& w_ta
             if (diag) ++diag->safety_capped;
             break;
         }
-        if (!russian_roulette(beta, int(depth), rng)) break;
+        if (opt.russian_roulette && !russian_roulette(beta, int(depth), rng)) break;
 
         const Flight fl = sample_flight(stack, slab, z, d, rng, spectral);
         if (fl.kind == Flight::Kind::Lost) break;

@@ -47,7 +47,7 @@ std::optional<ScatteredDirection> scatter_walk(const Stack& stack, const Vec3& w
                 if (diag) ++diag->safety_capped;
                 return std::nullopt;
             }
-            if (!russian_roulette(beta, int(depth), rng)) return std::nullopt;
+            if (opt.russian_roulette && !russian_roulette(beta, int(depth), rng)) return std::nullopt;
             const Flight fl = sample_flight(stack, slab, z, d, rng, spectral);
             if (fl.kind == Flight::Kind::Lost) return std::nullopt;
             beta *= fl.weight;

@@ -11,11 +11,14 @@
 
 namespace strata {
 
-/// Walk controls. Russian roulette is always on (unbiased). max_depth is an
+/// Walk controls. Russian roulette is on by default (unbiased). max_depth is an
 /// optional, biased cap (0 = off); safety_cap bounds the work of one walk and
 /// is counted in Diagnostics whenever it triggers.
 struct WalkOptions {
     int max_depth = 0;
+    /// Turning roulette off is unbiased too, only slower; benchmarks use it
+    /// (with max_depth) to make walks of an exact length.
+    bool russian_roulette = true;
     std::uint32_t safety_cap = 1u << 20;
 };
 
@@ -56,6 +59,19 @@ Flight sample_flight(const Stack& stack, int slab, double z, const Vec3& d, Rng&
 /// in one region, with z_b ahead of z_a along d.
 double flight_pdf(const Stack& stack, int slab_a, double z_a, int slab_b, double z_b, const Vec3& d,
                   bool to_interface);
+
+/// A connection between two depths of one region along d (from a to b): the
+/// per-channel transmittance and the flight densities of each end as seen
+/// from the other (a depth density when that end is a medium vertex, the
+/// probability of reaching it when it lies on an interface). Equal to
+/// transmittance() and flight_pdf() both ways, from one set of exponentials
+/// in the common case of a single grey slab.
+struct SegmentTransport {
+    Spectrum tr{0.0};
+    double pdf_ab = 0, pdf_ba = 0;
+};
+SegmentTransport segment_transport(const Stack& stack, int slab_a, double z_a, int slab_b, double z_b, const Vec3& d,
+                                   bool a_medium, bool b_medium);
 
 /// The slab a direction leaving interface i enters (-1 for an exterior).
 inline int slab_toward(const Stack& stack, int i, const Vec3& d) {
