@@ -74,10 +74,11 @@ Spectrum walk_with_nee(const Stack& stack, const Vec3& w_start, const Vec3& w_ta
     // direction d (sampled with density pdf, or a delta) from (slab, z).
     auto add_exit_hit = [&](const Spectrum& beta, int slab, double z, const Vec3& d, double pdf, bool delta_sample) {
         if (ex.delta || slab < 0 || stack.region(slab) != ex.region || !toward_exit(ex, d)) return;
-        const Spectrum fe = exit_if.f(-d, w_target, mode);
-        if (fe.is_black()) return;
-        const double wt = delta_sample ? 1.0 : power_heuristic(pdf, exit_if.pdf(w_target, -d, Lobes::Transmission));
-        f += beta * stack.transmittance(slab, z, ex.slab, exit_z, std::abs(d.z)) * fe * wt;
+        // The exit's f toward the target, and its density of sampling -d from the target.
+        const InterfaceEval e = exit_if.evaluate(-d, w_target, mode, Lobes::All, Lobes::Transmission);
+        if (e.f.is_black()) return;
+        const double wt = delta_sample ? 1.0 : power_heuristic(pdf, e.pdf_rev);
+        f += beta * stack.transmittance(slab, z, ex.slab, exit_z, std::abs(d.z)) * e.f * wt;
     };
     // Next-event estimation along the presampled exit direction, from a
     // vertex whose scattering value toward it is `value` (f |cos| or phase)
@@ -109,9 +110,9 @@ Spectrum walk_with_nee(const Stack& stack, const Vec3& w_start, const Vec3& w_ta
                 const Vec3 dn = -ex.ws->wi;
                 const int s_out = slab_toward(stack, j, dn);
                 if (s_out >= 0 && stack.region(s_out) == ex.region) {
-                    const Spectrum fj = I.f(wb, dn, mode);
                     const bool allowed = has(lobes, (wb.z * dn.z > 0) ? Lobes::Reflection : Lobes::Transmission);
-                    if (allowed && !fj.is_black()) add_nee(beta, fj * std::abs(dn.z), I.pdf(wb, dn, lobes), s_out, z);
+                    const InterfaceEval e = allowed ? I.evaluate(wb, dn, mode, lobes) : InterfaceEval{};
+                    if (!e.f.is_black()) add_nee(beta, e.f * std::abs(dn.z), e.pdf_fwd, s_out, z);
                 }
             }
             const double uc = rng.next(), u1 = rng.next(), u2 = rng.next();

@@ -37,37 +37,49 @@ std::optional<Vec3> half_vector(const Vec3& wo, const Vec3& wi, double etap) {
 
 // ---------------------------------------------------------------- dielectric
 
-Spectrum DielectricInterface::f(const Vec3& wo, const Vec3& wi, TransportMode mode) const {
-    if (delta() || wo.z == 0 || wi.z == 0) return Spectrum(0.0);
+InterfaceEval DielectricInterface::evaluate(const Vec3& wo, const Vec3& wi, TransportMode mode, Lobes lobes,
+                                            Lobes rev_lobes) const {
+    InterfaceEval e;
+    if (delta() || wo.z == 0 || wi.z == 0) return e;
     const double eta = eta_for(wo);  // relative IOR seen from wo's side
     const bool reflect = same_side(wo, wi);
     const double etap = reflect ? 1.0 : eta;
     const auto wm = half_vector(wo, wi, etap);
-    if (!wm) return Spectrum(0.0);
-    const double F = fresnel_dielectric(std::abs(dot(wo, *wm)), eta);
-    const double D = distrib_.D(*wm), G = distrib_.G(wo, wi);
-    if (reflect) return Spectrum(D * G * F / std::abs(4.0 * wi.z * wo.z));
-    const double denom = sqr(dot(wi, *wm) + dot(wo, *wm) / etap) * wi.z * wo.z;
-    double ft = D * G * (1.0 - F) * std::abs(dot(wi, *wm) * dot(wo, *wm) / denom);
+    if (!wm) return e;
+    const double cos_o = dot(wo, *wm), cos_i = dot(wi, *wm);
+    // F is the same seen from either end: a refracted pair has equal transmittance.
+    const double F = fresnel_dielectric(std::abs(cos_o), eta);
+    const double D = distrib_.D(*wm);
+    const double lambda_o = distrib_.Lambda(wo), lambda_i = distrib_.Lambda(wi);
+    const double G = distrib_.G_from_lambdas(lambda_o, lambda_i);
+    // Visible-normal densities seen from each end (G1 = 1 / (1 + Lambda)).
+    const double dvis_o = D * std::abs(cos_o) / ((1.0 + lambda_o) * std::abs(wo.z));
+    const double dvis_i = D * std::abs(cos_i) / ((1.0 + lambda_i) * std::abs(wi.z));
+    const Lobes lobe = reflect ? Lobes::Reflection : Lobes::Transmission;
+    const auto c = choose(F, lobes), rc = choose(F, rev_lobes);
+    if (reflect) {
+        e.f = Spectrum(D * G * F / std::abs(4.0 * wi.z * wo.z));
+        if (has(lobes, lobe) && !c.none()) e.pdf_fwd = dvis_o / (4.0 * std::abs(cos_o)) * c.p_reflect();
+        if (has(rev_lobes, lobe) && !rc.none()) e.pdf_rev = dvis_i / (4.0 * std::abs(cos_i)) * rc.p_reflect();
+        return e;
+    }
+    const double denom = sqr(cos_i + cos_o / etap);
+    double ft = D * G * (1.0 - F) * std::abs(cos_i * cos_o / (denom * wi.z * wo.z));
     // Radiance is compressed into the denser side: f carries (eta_o/eta_i)^2.
     if (mode == TransportMode::Radiance) ft /= sqr(etap);
-    return Spectrum(ft);
+    e.f = Spectrum(ft);
+    if (has(lobes, lobe) && !c.none()) e.pdf_fwd = dvis_o * std::abs(cos_i) / denom * (1.0 - c.p_reflect());
+    if (has(rev_lobes, lobe) && !rc.none())
+        e.pdf_rev = dvis_i * std::abs(cos_o) / sqr(cos_o + cos_i * etap) * (1.0 - rc.p_reflect());
+    return e;
+}
+
+Spectrum DielectricInterface::f(const Vec3& wo, const Vec3& wi, TransportMode mode) const {
+    return evaluate(wo, wi, mode, Lobes::All, Lobes::All).f;
 }
 
 double DielectricInterface::pdf(const Vec3& wo, const Vec3& wi, Lobes lobes) const {
-    if (delta() || wo.z == 0 || wi.z == 0) return 0;
-    const double eta = eta_for(wo);
-    const bool reflect = same_side(wo, wi);
-    if (!has(lobes, reflect ? Lobes::Reflection : Lobes::Transmission)) return 0;
-    const double etap = reflect ? 1.0 : eta;
-    const auto wm = half_vector(wo, wi, etap);
-    if (!wm) return 0;
-    const auto c = choose(fresnel_dielectric(std::abs(dot(wo, *wm)), eta), lobes);
-    if (c.none()) return 0;
-    const double dvis = distrib_.D_visible(wo, *wm);
-    if (reflect) return dvis / (4.0 * std::abs(dot(wo, *wm))) * c.p_reflect();
-    const double dwm_dwi = std::abs(dot(wi, *wm)) / sqr(dot(wi, *wm) + dot(wo, *wm) / etap);
-    return dvis * dwm_dwi * (1.0 - c.p_reflect());
+    return evaluate(wo, wi, TransportMode::Radiance, lobes, Lobes::All).pdf_fwd;
 }
 
 std::optional<InterfaceSample> DielectricInterface::sample(const Vec3& wo, double uc, double u1, double u2,
@@ -135,6 +147,11 @@ double ConductorInterface::pdf(const Vec3& wo, const Vec3& wi, Lobes lobes) cons
     return distrib_.D_visible(wo, *wm) / (4.0 * std::abs(dot(wo, *wm)));
 }
 
+InterfaceEval ConductorInterface::evaluate(const Vec3& wo, const Vec3& wi, TransportMode mode, Lobes lobes,
+                                           Lobes rev_lobes) const {
+    return {f(wo, wi, mode), pdf(wo, wi, lobes), pdf(wi, wo, rev_lobes)};
+}
+
 std::optional<InterfaceSample> ConductorInterface::sample(const Vec3& wo, double, double u1, double u2,
                                                           TransportMode, Lobes lobes) const {
     if (!has(lobes, Lobes::Reflection) || wo.z <= 0) return std::nullopt;
@@ -161,6 +178,11 @@ Spectrum LambertianInterface::f(const Vec3& wo, const Vec3& wi, TransportMode) c
 double LambertianInterface::pdf(const Vec3& wo, const Vec3& wi, Lobes lobes) const {
     if (!has(lobes, Lobes::Reflection) || wo.z <= 0 || wi.z <= 0) return 0;
     return cosine_hemisphere_pdf(wi.z);
+}
+
+InterfaceEval LambertianInterface::evaluate(const Vec3& wo, const Vec3& wi, TransportMode mode, Lobes lobes,
+                                            Lobes rev_lobes) const {
+    return {f(wo, wi, mode), pdf(wo, wi, lobes), pdf(wi, wo, rev_lobes)};
 }
 
 std::optional<InterfaceSample> LambertianInterface::sample(const Vec3& wo, double, double u1, double u2,

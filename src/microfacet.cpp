@@ -56,11 +56,6 @@ double MicrofacetDistribution::Lambda(const Vec3& w) const {
     return 0.5 * (std::erf(a) - 1.0) + std::exp(-a * a) / (2.0 * a * kSqrtPi);
 }
 
-double MicrofacetDistribution::G(const Vec3& wo, const Vec3& wi) const {
-    if (shadowing_ == Shadowing::HeightCorrelated) return 1.0 / (1.0 + Lambda(wo) + Lambda(wi));
-    return G1(wo) * G1(wi);
-}
-
 double MicrofacetDistribution::D_visible(const Vec3& w, const Vec3& m) const {
     if (w.z == 0) return 0;
     return G1(w) / std::abs(w.z) * D(m) * std::abs(dot(w, m));

@@ -36,6 +36,15 @@ struct InterfaceSample {
     bool delta = false;
 };
 
+/// f(wo, wi) with the densities of sampling that pair both ways, from one
+/// evaluation (what connections need: the walk's MIS weights use the
+/// reverse density, the bidirectional weights both).
+struct InterfaceEval {
+    Spectrum f{0.0};
+    double pdf_fwd = 0;  ///< pdf(wo, wi, lobes)
+    double pdf_rev = 0;  ///< pdf(wi, wo, rev_lobes)
+};
+
 /// Dielectric boundary between eta_above (z > 0 side) and eta_below.
 class DielectricInterface {
 public:
@@ -52,6 +61,7 @@ public:
 
     Spectrum f(const Vec3& wo, const Vec3& wi, TransportMode mode) const;
     double pdf(const Vec3& wo, const Vec3& wi, Lobes lobes = Lobes::All) const;
+    InterfaceEval evaluate(const Vec3& wo, const Vec3& wi, TransportMode mode, Lobes lobes, Lobes rev_lobes) const;
     std::optional<InterfaceSample> sample(const Vec3& wo, double uc, double u1, double u2,
                                           TransportMode mode, Lobes lobes = Lobes::All) const;
 
@@ -74,6 +84,7 @@ public:
 
     Spectrum f(const Vec3& wo, const Vec3& wi, TransportMode mode) const;
     double pdf(const Vec3& wo, const Vec3& wi, Lobes lobes = Lobes::All) const;
+    InterfaceEval evaluate(const Vec3& wo, const Vec3& wi, TransportMode mode, Lobes lobes, Lobes rev_lobes) const;
     std::optional<InterfaceSample> sample(const Vec3& wo, double uc, double u1, double u2,
                                           TransportMode mode, Lobes lobes = Lobes::All) const;
 
@@ -93,6 +104,7 @@ public:
 
     Spectrum f(const Vec3& wo, const Vec3& wi, TransportMode mode) const;
     double pdf(const Vec3& wo, const Vec3& wi, Lobes lobes = Lobes::All) const;
+    InterfaceEval evaluate(const Vec3& wo, const Vec3& wi, TransportMode mode, Lobes lobes, Lobes rev_lobes) const;
     std::optional<InterfaceSample> sample(const Vec3& wo, double uc, double u1, double u2,
                                           TransportMode mode, Lobes lobes = Lobes::All) const;
 
@@ -119,6 +131,10 @@ public:
     }
     double pdf(const Vec3& wo, const Vec3& wi, Lobes lobes = Lobes::All) const {
         return std::visit([&](const auto& i) { return i.pdf(wo, wi, lobes); }, v_);
+    }
+    InterfaceEval evaluate(const Vec3& wo, const Vec3& wi, TransportMode mode, Lobes lobes = Lobes::All,
+                           Lobes rev_lobes = Lobes::All) const {
+        return std::visit([&](const auto& i) { return i.evaluate(wo, wi, mode, lobes, rev_lobes); }, v_);
     }
     std::optional<InterfaceSample> sample(const Vec3& wo, double uc, double u1, double u2,
                                           TransportMode mode, Lobes lobes = Lobes::All) const {

@@ -40,7 +40,11 @@ public:
     double Lambda(const Vec3& w) const;
     double G1(const Vec3& w) const { return 1.0 / (1.0 + Lambda(w)); }
     /// Shadowing-masking of the pair (height-correlated or separable).
-    double G(const Vec3& wo, const Vec3& wi) const;
+    double G(const Vec3& wo, const Vec3& wi) const { return G_from_lambdas(Lambda(wo), Lambda(wi)); }
+    double G_from_lambdas(double lambda_o, double lambda_i) const {
+        if (shadowing_ == Shadowing::HeightCorrelated) return 1.0 / (1.0 + lambda_o + lambda_i);
+        return 1.0 / ((1.0 + lambda_o) * (1.0 + lambda_i));
+    }
     /// Density of visible normals seen from w: G1(w) max(0, w.m) D(m) / |w.z|.
     double D_visible(const Vec3& w, const Vec3& m) const;
     /// Sample a normal from D_visible(w, .) (w may lie in either hemisphere;
