@@ -3,6 +3,7 @@
 // vertices joined along either vertex's sampled direction, balance-heuristic
 // weights in O(1) per connection from per-subpath running sums. The
 // derivation, and where the printed recursion is wrong: docs/bdpt-weights.md.
+#include <algorithm>
 #include <cmath>
 
 #include "strata/bdpt.h"
@@ -83,7 +84,7 @@ void fill_reverse_pdfs(const Stack& stack, Subpath& path) {
 }
 
 void trace_subpath(const Stack& stack, const Vec3& w_start, TransportMode mode, Rng& rng, const WalkOptions& opt,
-                   Subpath& path, Diagnostics* diag) {
+                   Subpath& path, Diagnostics* diag, std::uint32_t subpath_cap) {
     path.clear();
     const int entrance = w_start.z > 0 ? 0 : stack.num_interfaces() - 1;
     Vertex v;
@@ -94,7 +95,7 @@ void trace_subpath(const Stack& stack, const Vec3& w_start, TransportMode mode, 
     v.delta = stack.interface(entrance).delta();
     if (diag) ++diag->walks;
     SpectralPath spectral = SpectralPath::start(stack, rng);  // one hero channel per subpath
-    const std::uint32_t cap = opt.safety_cap;
+    const std::uint32_t cap = std::min(opt.safety_cap, subpath_cap);
     for (std::uint32_t depth = 0;; ++depth) {
         // Sample the direction leaving v.
         Spectrum beta = v.beta;
@@ -287,8 +288,12 @@ Spectrum estimate(const Stack& stack, const Vec3& wi, const Vec3& wo, Rng& rng, 
     thread_local Subpath A, B;
     thread_local std::vector<double> MA, MB;
     thread_local PathPdfs P;
-    trace_subpath(stack, wo, TransportMode::Radiance, rng, opt, A, diag);
-    trace_subpath(stack, wi, TransportMode::Importance, rng, opt, B, diag);
+    // Connections cost O(n_i n_o) (O(n^3) with naive weights): a tighter cap
+    // than the walk's keeps one sample's time bounded. It is biased like the
+    // walk's safety cap, and counted the same way.
+    const std::uint32_t cap = naive_weights ? kNaiveSubpathCap : kSubpathCap;
+    trace_subpath(stack, wo, TransportMode::Radiance, rng, opt, A, diag, cap);
+    trace_subpath(stack, wi, TransportMode::Importance, rng, opt, B, diag, cap);
     if (!naive_weights) {
         running_sums(A, MA);
         running_sums(B, MB);

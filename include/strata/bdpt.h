@@ -8,6 +8,7 @@
 // at A_s (u = 0) or at B_t (u = 1). docs/bdpt-weights.md derives the weights.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "strata/estimators.h"
@@ -34,12 +35,18 @@ struct Vertex {
 };
 using Subpath = std::vector<Vertex>;
 
+/// Vertex caps per subpath for the estimator (kept below the walk's safety
+/// cap: connections cost O(n_i n_o), or O(n^3) with naive weights). A
+/// subpath stopped there is counted in Diagnostics::safety_capped.
+inline constexpr std::uint32_t kSubpathCap = 1024;
+inline constexpr std::uint32_t kNaiveSubpathCap = 256;
+
 /// Trace a subpath entering along -w_start (Russian roulette, the walk's
 /// lobe restrictions of eval_walk), then fill its reverse densities.
 /// `path` is cleared and reused, so a caller-kept buffer never reallocates
-/// once it has grown.
+/// once it has grown. At most min(opt.safety_cap, subpath_cap) vertices.
 void trace_subpath(const Stack& stack, const Vec3& w_start, TransportMode mode, Rng& rng, const WalkOptions& opt,
-                   Subpath& path, Diagnostics* diag = nullptr);
+                   Subpath& path, Diagnostics* diag = nullptr, std::uint32_t subpath_cap = kSubpathCap);
 
 /// Density a walk at v, arriving along w_in, gives to leaving along w_out
 /// (the lobe probability when v is a delta interface).
