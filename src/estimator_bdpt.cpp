@@ -120,15 +120,7 @@ void trace_subpath(const Stack& stack, const Vec3& w_start, TransportMode mode, 
         path.push_back(v);
         if (diag) ++diag->vertices;
         if (!v.has_out || beta.is_black()) break;
-        if (opt.max_depth > 0 && depth >= std::uint32_t(opt.max_depth)) {
-            if (diag) ++diag->depth_limited;
-            break;
-        }
-        if (depth >= cap) {
-            if (diag) ++diag->safety_capped;
-            break;
-        }
-        if (opt.russian_roulette && !russian_roulette(beta, int(depth), rng)) break;
+        if (!walk_continues(beta, depth, cap, opt, rng, diag)) break;
         const int slab = depart_slab(stack, v, v.w_out);
         if (slab < 0) break;
         const Flight fl = sample_flight(stack, slab, v.z, v.w_out, rng, spectral);

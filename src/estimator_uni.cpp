@@ -130,15 +130,7 @@ Spectrum walk_with_nee(const Stack& stack, const Vec3& w_start, const Vec3& w_ta
             at_interface = false;
             if (diag) ++diag->vertices;
         }
-        if (opt.max_depth > 0 && depth >= std::uint32_t(opt.max_depth)) {
-            if (diag) ++diag->depth_limited;
-            break;
-        }
-        if (depth >= cap) {
-            if (diag) ++diag->safety_capped;
-            break;
-        }
-        if (opt.russian_roulette && !russian_roulette(beta, int(depth), rng)) break;
+        if (!walk_continues(beta, depth, cap, opt, rng, diag)) break;
 
         const Flight fl = sample_flight(stack, slab, z, d, rng, spectral);
         if (fl.kind == Flight::Kind::Lost) break;

@@ -39,15 +39,7 @@ std::optional<ScatteredDirection> scatter_walk(const Stack& stack, const Vec3& w
         }
         // Flights and medium vertices until the next interface.
         for (;; ++depth) {
-            if (opt.max_depth > 0 && depth >= std::uint32_t(opt.max_depth)) {
-                if (diag) ++diag->depth_limited;
-                return std::nullopt;
-            }
-            if (depth >= opt.safety_cap) {
-                if (diag) ++diag->safety_capped;
-                return std::nullopt;
-            }
-            if (opt.russian_roulette && !russian_roulette(beta, int(depth), rng)) return std::nullopt;
+            if (!walk_continues(beta, depth, opt.safety_cap, opt, rng, diag)) return std::nullopt;
             const Flight fl = sample_flight(stack, slab, z, d, rng, spectral);
             if (fl.kind == Flight::Kind::Lost) return std::nullopt;
             beta *= fl.weight;

@@ -154,4 +154,17 @@ bool russian_roulette(Spectrum& beta, int depth, Rng& rng) {
     return true;
 }
 
+bool walk_continues(Spectrum& beta, std::uint32_t depth, std::uint32_t cap, const WalkOptions& opt, Rng& rng,
+                    Diagnostics* diag) {
+    if (opt.max_depth > 0 && depth >= std::uint32_t(opt.max_depth)) {
+        if (diag) ++diag->depth_limited;
+        return false;
+    }
+    if (depth >= cap) {
+        if (diag) ++diag->safety_capped;
+        return false;
+    }
+    return !opt.russian_roulette || russian_roulette(beta, int(depth), rng);
+}
+
 }  // namespace strata

@@ -87,4 +87,10 @@ double delta_lobe_probability(const Interface& I, const Vec3& wo, const Vec3& wi
 /// Russian roulette on the throughput; returns false when the walk dies.
 bool russian_roulette(Spectrum& beta, int depth, Rng& rng);
 
+/// Whether a walk that has made `depth` vertices goes on: the optional
+/// max_depth, the safety cap `cap` (both counted in diag when they stop it)
+/// and Russian roulette, in that order. Every walk ends through here.
+bool walk_continues(Spectrum& beta, std::uint32_t depth, std::uint32_t cap, const WalkOptions& opt, Rng& rng,
+                    Diagnostics* diag);
+
 }  // namespace strata
