@@ -144,7 +144,12 @@ Image lobe_picture(const LobeData& d, const Vec3& wi, bool log, double decades, 
         const int y = top + int(frac * (res - 1));
         draw_text(img, bx + bar_w + 4, std::clamp(y - 3, 0, H - 7), fmt::format("{:.1E}", v), 1, white);
     }
-    draw_text(img, margin, 4, title, 2, white);
+    // The title at double size when it fits, else at single size, shortened with "..." if still too long.
+    const int room = W - 2 * margin;
+    const int title_scale = text_width(title, 2) <= room ? 2 : 1;
+    std::string shown = title;
+    while (text_width(shown, title_scale) > room && shown.size() > 3) shown = shown.substr(0, shown.size() - 4) + "...";
+    draw_text(img, margin, title_scale == 2 ? 4 : 8, shown, title_scale, white);
     const std::string info = fmt::format("F COS  MAX {:.3E}  {}", d.max_value, log ? fmt::format("LOG {} DECADES", decades) : "LINEAR");
     draw_text(img, margin, H - 11, info, 1, grey);
     return img;
