@@ -82,11 +82,6 @@ Flight sample_flight(const Stack& stack, int slab, double z, const Vec3& d, Rng&
     }
 }
 
-Flight sample_flight(const Stack& stack, int slab, double z, const Vec3& d, Rng& rng) {
-    SpectralPath path = SpectralPath::start(stack, rng);
-    return sample_flight(stack, slab, z, d, rng, path);
-}
-
 SpectralPath SpectralPath::start(const Stack& stack, Rng& rng) {
     SpectralPath p;
     if (stack.chromatic())

@@ -50,8 +50,6 @@ struct SpectralPath {
 /// channel-averaged density (flight_pdf), a deterministic proxy used by the
 /// bidirectional MIS weights.
 Flight sample_flight(const Stack& stack, int slab, double z, const Vec3& d, Rng& rng, SpectralPath& path);
-/// The same for a flight on its own (a fresh hero channel for this flight).
-Flight sample_flight(const Stack& stack, int slab, double z, const Vec3& d, Rng& rng);
 
 /// The density sample_flight() would give to the move from (slab_a, z_a) to
 /// (slab_b, z_b) along d: a depth density if `to_interface` is false, the
