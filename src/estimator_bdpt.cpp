@@ -22,11 +22,22 @@ int arrive_slab(const Stack& stack, const Vertex& v, const Vec3& d) {
     return v.medium() ? v.slab : slab_toward(stack, v.iface, -d);
 }
 
-// Scattering value at v for arriving along w_in and leaving along w_out:
-// interface f (no cosine) in the walk's mode, or the phase function.
-Spectrum scatter_value(const Stack& stack, const Vertex& v, const Vec3& w_in, const Vec3& w_out, TransportMode mode) {
-    if (v.medium()) return Spectrum(stack.slab(v.slab).phase.eval(w_in, w_out));
-    return stack.interface(v.iface).f(-w_in, w_out, mode);
+// Value of scattering at a non-delta vertex v, arriving along w_in and
+// leaving along w_out (interface f without cosine, in the walk's mode, or the
+// phase function), with its density and that of the reverse move (arriving
+// along -w_out, leaving along -w_in), from one evaluation.
+struct EndEval {
+    Spectrum f{0.0};
+    double pdf = 0, pdf_rev = 0;
+};
+EndEval evaluate_end(const Stack& stack, const Vertex& v, const Vec3& w_in, const Vec3& w_out, TransportMode mode) {
+    if (v.medium()) {
+        // The phase function depends on the angle only, and it is its own density.
+        const double p = stack.slab(v.slab).phase.eval(w_in, w_out);
+        return {Spectrum(p), p, p};
+    }
+    const InterfaceEval e = stack.interface(v.iface).evaluate(-w_in, w_out, mode, v.lobes, v.lobes);
+    return {e.f, e.pdf_fwd, e.pdf_rev};
 }
 
 // Edge k (1-based) of a subpath joins X_k and X_{k+1}: the density with which
@@ -42,13 +53,10 @@ double junction(bool delta_near, bool delta_far, double fwd_dir, double rev_dir)
 // connection at X_m (docs/bdpt-weights.md, Eq. S): rev_conn is the other
 // walk's density of the connection edge (direction and depth of X_m),
 // rev_dir the other walk's direction density at X_m given the connection.
-double side_sum(const Subpath& X, const std::vector<double>& M, int m, double rev_conn, double rev_dir) {
+double side_sum(const RunningSums& T, int m, double rev_conn, double rev_dir) {
     if (m == 1) return 0;
-    const Vertex& xm = X[m - 1];
-    const Vertex& xp = X[m - 2];
-    double inner = junction(xp.delta, xm.delta, xp.pdf_fwd_dir, rev_dir);
-    if (m >= 3) inner += rev_dir * xp.pdf_rev_depth / fwd_edge(X, m - 2) * M[std::size_t(m - 2)];
-    return rev_conn / fwd_edge(X, m - 1) * inner;
+    const SideTerm& e = T[std::size_t(m - 1)];
+    return rev_conn * e.inv_edge * (e.fwd + rev_dir * e.rev);
 }
 
 }  // namespace
@@ -153,59 +161,68 @@ Connection connect(const Stack& stack, const Subpath& A, int s, const Subpath& B
     const int sa = depart_slab(stack, x, d), sb = arrive_slab(stack, y, d);
     if (sa < 0 || sb < 0 || stack.region(sa) != stack.region(sb)) return c;
     c.d = d;
+    // The sampled end keeps its recorded value and densities (the reverse one
+    // of its own sample is exactly rev here); the evaluated end needs one
+    // evaluation for its value and both of its densities.
     Spectrum fa, fb;
-    // A medium end's phase value is its own density: evaluate it once.
-    auto value_and_pdf = [&](const Vertex& v, const Vec3& w_in, const Vec3& w_out, TransportMode mode, double& pdf) {
-        if (v.medium()) {
-            pdf = stack.slab(v.slab).phase.eval(w_in, w_out);
-            return Spectrum(pdf);
-        }
-        pdf = direction_pdf(stack, v, w_in, w_out);
-        return scatter_value(stack, v, w_in, w_out, mode);
-    };
     if (u == 0) {
         fa = x.f_out;
         c.a = x.pdf_fwd_dir;
-        fb = value_and_pdf(y, y.w_in, -d, TransportMode::Importance, c.b);
+        c.rev_a = s >= 2 ? x.pdf_rev_dir : 0.0;
+        const EndEval e = evaluate_end(stack, y, y.w_in, -d, TransportMode::Importance);
+        fb = e.f;
+        c.b = e.pdf;
+        c.rev_b = t >= 2 ? e.pdf_rev : 0.0;
     } else {
         fb = y.f_out;
         c.b = y.pdf_fwd_dir;
-        fa = value_and_pdf(x, x.w_in, d, TransportMode::Radiance, c.a);
+        c.rev_b = t >= 2 ? y.pdf_rev_dir : 0.0;
+        const EndEval e = evaluate_end(stack, x, x.w_in, d, TransportMode::Radiance);
+        fa = e.f;
+        c.a = e.pdf;
+        c.rev_a = s >= 2 ? e.pdf_rev : 0.0;
     }
     const double q = u == 0 ? c.a : c.b;
-    if (!(q > 0)) return c;
+    if (!(q > 0) || (skip_black && (fa.is_black() || fb.is_black()))) return c;
     const double mu = std::abs(d.z);
     const SegmentTransport seg = segment_transport(stack, sa, x.z, sb, y.z, d, x.medium(), y.medium());
     // Position-free geometry term: |cos| at each interface end, 1/|cos| per depth measure.
     const double G = (x.medium() ? 1.0 : mu) * (y.medium() ? 1.0 : mu) / mu;
     c.value = x.beta * fa * seg.tr * fb * y.beta * (G / q);
-    if (skip_black && c.value.is_black()) return c;  // nothing to weight: spare the densities
+    if (skip_black && c.value.is_black()) return c;  // nothing to weight
     c.alpha = seg.pdf_ab;
     c.beta = seg.pdf_ba;
-    c.rev_a = s >= 2 ? direction_pdf(stack, x, -d, -x.w_in) : 0.0;
-    c.rev_b = t >= 2 ? direction_pdf(stack, y, d, -y.w_in) : 0.0;
     c.valid = true;
     return c;
 }
 
-void running_sums(const Subpath& X, std::vector<double>& M) {
-    // M[k] = Q_k + rev_k / fwd_{k-1} * M[k-1]: every junction on edges 1..k,
-    // relative to the one on edge k. Defined while X_{k+1} has sampled.
-    M.assign(X.size(), 0.0);
-    for (std::size_t k = 1; k + 1 < X.size() && X[k].has_out; ++k) {
-        const Vertex& near = X[k - 1];
-        const Vertex& far = X[k];
-        double m = junction(near.delta, far.delta, near.pdf_fwd_dir, far.pdf_rev_dir);
-        if (k >= 2) m += far.pdf_rev_dir * near.pdf_rev_depth / fwd_edge(X, int(k) - 1) * M[k - 1];
-        M[k] = m;
+void running_sums(const Subpath& X, RunningSums& T) {
+    // M_k = Q_k + rev_k / fwd_{k-1} * M_{k-1}: every junction on edges 1..k,
+    // relative to the one on edge k (defined while X_{k+1} has sampled).
+    // T[m-1] folds what a connection at X_m needs from it into three numbers.
+    T.assign(X.size(), SideTerm{});
+    double M = 0;  // M_{m-2}
+    for (std::size_t m = 2; m <= X.size(); ++m) {
+        const Vertex& xm = X[m - 1];
+        const Vertex& xp = X[m - 2];
+        SideTerm& e = T[m - 1];
+        e.inv_edge = 1.0 / fwd_edge(X, int(m) - 1);
+        e.fwd = xm.delta ? 0.0 : xp.pdf_fwd_dir;
+        const double carry = m >= 3 ? xp.pdf_rev_depth / fwd_edge(X, int(m) - 2) * M : 0.0;
+        e.rev = (xp.delta ? 0.0 : 1.0) + carry;
+        // M_{m-1}, for the next vertex.
+        if (m < X.size() && xm.has_out)
+            M = junction(xp.delta, xm.delta, xp.pdf_fwd_dir, xm.pdf_rev_dir) + xm.pdf_rev_dir * carry;
+        else
+            M = 0;
     }
 }
 
-double weight(const Subpath& A, const std::vector<double>& MA, const Subpath& B, const std::vector<double>& MB,
-              int s, int t, int u, const Connection& c) {
+double weight(const Subpath& A, const RunningSums& TA, const Subpath& B, const RunningSums& TB, int s, int t, int u,
+              const Connection& c) {
     const bool dx = A[std::size_t(s - 1)].delta, dy = B[std::size_t(t - 1)].delta;
     const double here = junction(dx, dy, c.a, c.b);
-    const double sum = here + side_sum(A, MA, s, c.b * c.beta, c.rev_a) + side_sum(B, MB, t, c.a * c.alpha, c.rev_b);
+    const double sum = here + side_sum(TA, s, c.b * c.beta, c.rev_a) + side_sum(TB, t, c.a * c.alpha, c.rev_b);
     const double q = u == 0 ? c.a : c.b;
     return sum > 0 ? q / sum : 0.0;
 }
@@ -278,7 +295,7 @@ Spectrum estimate(const Stack& stack, const Vec3& wi, const Vec3& wo, Rng& rng, 
 
     // Per-thread buffers: no allocation per sample once they have grown.
     thread_local Subpath A, B;
-    thread_local std::vector<double> MA, MB;
+    thread_local RunningSums MA, MB;
     thread_local PathPdfs P;
     // Connections cost O(n_i n_o) (O(n^3) with naive weights): a tighter cap
     // than the walk's keeps one sample's time bounded. It is biased like the

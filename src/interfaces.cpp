@@ -147,9 +147,20 @@ double ConductorInterface::pdf(const Vec3& wo, const Vec3& wi, Lobes lobes) cons
     return distrib_.D_visible(wo, *wm) / (4.0 * std::abs(dot(wo, *wm)));
 }
 
-InterfaceEval ConductorInterface::evaluate(const Vec3& wo, const Vec3& wi, TransportMode mode, Lobes lobes,
+InterfaceEval ConductorInterface::evaluate(const Vec3& wo, const Vec3& wi, TransportMode, Lobes lobes,
                                            Lobes rev_lobes) const {
-    return {f(wo, wi, mode), pdf(wo, wi, lobes), pdf(wi, wo, rev_lobes)};
+    // One half vector, D and pair of Lambdas serve f and both densities.
+    InterfaceEval e;
+    if (delta() || wo.z <= 0 || wi.z <= 0) return e;
+    const auto wm = half_vector(wo, wi, 1.0);
+    if (!wm) return e;
+    const double D = distrib_.D(*wm);
+    const double lambda_o = distrib_.Lambda(wo), lambda_i = distrib_.Lambda(wi);
+    e.f = fresnel(dot(wo, *wm)) * (D * distrib_.G_from_lambdas(lambda_o, lambda_i) / (4.0 * wi.z * wo.z));
+    // Visible-normal density over the reflected direction: G1 D / (4 |w.z|).
+    if (has(lobes, Lobes::Reflection)) e.pdf_fwd = D / ((1.0 + lambda_o) * 4.0 * wo.z);
+    if (has(rev_lobes, Lobes::Reflection)) e.pdf_rev = D / ((1.0 + lambda_i) * 4.0 * wi.z);
+    return e;
 }
 
 std::optional<InterfaceSample> ConductorInterface::sample(const Vec3& wo, double, double u1, double u2,

@@ -73,11 +73,20 @@ struct Connection {
 Connection connect(const Stack& stack, const Subpath& A, int s, const Subpath& B, int t, int u,
                    bool skip_black = false);
 
-/// Per-subpath running sums M[k] (k = 0 .. size-1) of the O(n_i n_o) weights.
-void running_sums(const Subpath& X, std::vector<double>& M);
+/// What a connection at X_m needs of the subpath's running sum M_{m-2}
+/// (docs/bdpt-weights.md): the strategies with their junction inside X sum,
+/// relative to the connection, to rev_conn * inv_edge * (fwd + rev_dir * rev).
+struct SideTerm {
+    double inv_edge = 0;  ///< 1 / (density of sampling edge m-1 from X's side)
+    double fwd = 0;       ///< X's direction density at X_{m-1}, masked when X_m is a delta
+    double rev = 0;       ///< 1 (0 when X_{m-1} is a delta) plus the carried sum of the edges before
+};
+using RunningSums = std::vector<SideTerm>;  ///< entry m-1 for X_m; entry 0 unused
+/// Per-subpath precomputation of the O(n_i n_o) weights, O(size).
+void running_sums(const Subpath& X, RunningSums& T);
 /// Balance-heuristic weight of a valid connection in O(1), from the running sums.
-double weight(const Subpath& A, const std::vector<double>& MA, const Subpath& B, const std::vector<double>& MB,
-              int s, int t, int u, const Connection& c);
+double weight(const Subpath& A, const RunningSums& TA, const Subpath& B, const RunningSums& TB, int s, int t, int u,
+              const Connection& c);
 
 /// The densities of every edge of the joined path v_1..v_n (index j = 1..n-1
 /// stored at j-1): a, alpha for the A-direction sampling of edge j, b, beta

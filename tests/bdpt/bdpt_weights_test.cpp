@@ -105,7 +105,7 @@ TEST(BdptWeights, EfficientNaiveAndBruteForceAgreeAndSumToOne) {
     Rng gen(99);
     int connections = 0, long_paths = 0, delta_paths = 0;
     Subpath A, B, A2, B2;
-    std::vector<double> MA, MB, MA2, MB2;
+    bdpt::RunningSums MA, MB, MA2, MB2;
     bdpt::PathPdfs P;
     for (int trial = 0; trial < 60; ++trial) {
         const Stack st(test::random_stack_desc(gen));
