@@ -28,7 +28,8 @@ file(GLOB STRATA_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
 add_library(strata_core STATIC ${STRATA_SOURCES})
 target_include_directories(strata_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(strata_core PUBLIC nlohmann_json::nlohmann_json fmt::fmt TBB::tbb)
-target_compile_options(strata_core PRIVATE -Wall -Wextra -Wpedantic)
+# Nothing reads errno: without it sqrt compiles to one instruction.
+target_compile_options(strata_core PRIVATE -Wall -Wextra -Wpedantic -fno-math-errno)
 
 # The command-line tool: one file per command under tools/.
 file(GLOB STRATA_TOOL_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/*.cpp)

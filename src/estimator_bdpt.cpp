@@ -30,7 +30,7 @@ struct EndEval {
     Spectrum f{0.0};
     double pdf = 0, pdf_rev = 0;
 };
-EndEval evaluate_end(const Stack& stack, const Vertex& v, const Vec3& w_in, const Vec3& w_out, TransportMode mode) {
+inline EndEval evaluate_end(const Stack& stack, const Vertex& v, const Vec3& w_in, const Vec3& w_out, TransportMode mode) {
     if (v.medium()) {
         // The phase function depends on the angle only, and it is its own density.
         const double p = stack.slab(v.slab).phase.eval(w_in, w_out);
@@ -150,16 +150,21 @@ void trace_subpath(const Stack& stack, const Vec3& w_start, TransportMode mode, 
     fill_reverse_pdfs(stack, path);
 }
 
-Connection connect(const Stack& stack, const Subpath& A, int s, const Subpath& B, int t, int u, bool skip_black) {
-    Connection c;
+namespace {
+// The body of try_connect, inlined into the estimator's O(n_i n_o) loop.
+[[gnu::always_inline]] inline bool connect_pair(const Stack& stack, const Subpath& A, int s, const Subpath& B, int t,
+                                                int u, Connection& c, bool skip_black) {
+    // c is only written once the pair passes the geometric checks: most pairs
+    // fail them, and they should cost no more than the checks.
     const Vertex& x = A[std::size_t(s - 1)];
     const Vertex& y = B[std::size_t(t - 1)];
     // The evaluated end must not be a delta; the sampled end must have sampled.
-    if (u == 0 ? (!x.has_out || y.delta) : (!y.has_out || x.delta)) return c;
+    if (u == 0 ? (!x.has_out || y.delta) : (!y.has_out || x.delta)) return false;
     const Vec3 d = u == 0 ? x.w_out : -y.w_out;
-    if (!((y.z - x.z) * d.z > 0)) return c;  // wrong way in depth, or zero gap
+    if (!((y.z - x.z) * d.z > 0)) return false;  // wrong way in depth, or zero gap
     const int sa = depart_slab(stack, x, d), sb = arrive_slab(stack, y, d);
-    if (sa < 0 || sb < 0 || stack.region(sa) != stack.region(sb)) return c;
+    if (sa < 0 || sb < 0 || stack.region(sa) != stack.region(sb)) return false;
+    c.valid = false;
     c.d = d;
     // The sampled end keeps its recorded value and densities (the reverse one
     // of its own sample is exactly rev here); the evaluated end needs one
@@ -183,16 +188,28 @@ Connection connect(const Stack& stack, const Subpath& A, int s, const Subpath& B
         c.rev_a = s >= 2 ? e.pdf_rev : 0.0;
     }
     const double q = u == 0 ? c.a : c.b;
-    if (!(q > 0) || (skip_black && (fa.is_black() || fb.is_black()))) return c;
+    if (!(q > 0) || (skip_black && (fa.is_black() || fb.is_black()))) return false;
     const double mu = std::abs(d.z);
     const SegmentTransport seg = segment_transport(stack, sa, x.z, sb, y.z, d, x.medium(), y.medium());
     // Position-free geometry term: |cos| at each interface end, 1/|cos| per depth measure.
-    const double G = (x.medium() ? 1.0 : mu) * (y.medium() ? 1.0 : mu) / mu;
-    c.value = x.beta * fa * seg.tr * fb * y.beta * (G / q);
-    if (skip_black && c.value.is_black()) return c;  // nothing to weight
+    const double G_over_q = (x.medium() ? 1.0 : mu) * (y.medium() ? 1.0 : mu) / (mu * q);
+    c.value = x.beta * fa * seg.tr * fb * y.beta * G_over_q;
+    if (skip_black && c.value.is_black()) return false;  // nothing to weight
     c.alpha = seg.pdf_ab;
     c.beta = seg.pdf_ba;
     c.valid = true;
+    return true;
+}
+}  // namespace
+
+bool try_connect(const Stack& stack, const Subpath& A, int s, const Subpath& B, int t, int u, Connection& c,
+                 bool skip_black) {
+    return connect_pair(stack, A, s, B, t, u, c, skip_black);
+}
+
+Connection connect(const Stack& stack, const Subpath& A, int s, const Subpath& B, int t, int u, bool skip_black) {
+    Connection c;
+    try_connect(stack, A, s, B, t, u, c, skip_black);
     return c;
 }
 
@@ -218,13 +235,20 @@ void running_sums(const Subpath& X, RunningSums& T) {
     }
 }
 
-double weight(const Subpath& A, const RunningSums& TA, const Subpath& B, const RunningSums& TB, int s, int t, int u,
-              const Connection& c) {
+namespace {
+[[gnu::always_inline]] inline double weight_of(const Subpath& A, const RunningSums& TA, const Subpath& B,
+                                               const RunningSums& TB, int s, int t, int u, const Connection& c) {
     const bool dx = A[std::size_t(s - 1)].delta, dy = B[std::size_t(t - 1)].delta;
     const double here = junction(dx, dy, c.a, c.b);
     const double sum = here + side_sum(TA, s, c.b * c.beta, c.rev_a) + side_sum(TB, t, c.a * c.alpha, c.rev_b);
     const double q = u == 0 ? c.a : c.b;
     return sum > 0 ? q / sum : 0.0;
+}
+}  // namespace
+
+double weight(const Subpath& A, const RunningSums& TA, const Subpath& B, const RunningSums& TB, int s, int t, int u,
+              const Connection& c) {
+    return weight_of(A, TA, B, TB, s, t, u, c);
 }
 
 void path_pdfs(const Subpath& A, const Subpath& B, int s, int t, const Connection& c, PathPdfs& p) {
@@ -308,17 +332,17 @@ Spectrum estimate(const Stack& stack, const Vec3& wi, const Vec3& wo, Rng& rng, 
         running_sums(B, MB);
     }
     const int na = int(A.size()), nb = int(B.size());
+    Connection c;
     for (int s = 1; s <= na; ++s)
         for (int t = 1; t <= nb; ++t)
             for (int u = 0; u < 2; ++u) {
-                const Connection c = connect(stack, A, s, B, t, u, true);
-                if (!c.valid || c.value.is_black()) continue;
+                if (!connect_pair(stack, A, s, B, t, u, c, true)) continue;
                 double w;
                 if (naive_weights) {
                     path_pdfs(A, B, s, t, c, P);
                     w = weight_naive(P, s, u);
                 } else {
-                    w = weight(A, MA, B, MB, s, t, u, c);
+                    w = weight_of(A, MA, B, MB, s, t, u, c);
                 }
                 f += c.value * w;
             }

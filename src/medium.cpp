@@ -10,6 +10,7 @@
 namespace strata {
 
 double HenyeyGreenstein::eval_cos(double cos_theta) const {
+    if (g_ == 0) return kInv4Pi;  // isotropic, the common case of connections
     const double denom = 1.0 + g_ * g_ - 2.0 * g_ * cos_theta;
     return kInv4Pi * (1.0 - g_ * g_) / (denom * safe_sqrt(denom));
 }

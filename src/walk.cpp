@@ -112,19 +112,10 @@ double flight_pdf(const Stack& stack, int slab_a, double z_a, int slab_b, double
     return 0;
 }
 
-SegmentTransport segment_transport(const Stack& stack, int slab_a, double z_a, int slab_b, double z_b, const Vec3& d,
-                                   bool a_medium, bool b_medium) {
+SegmentTransport segment_transport_general(const Stack& stack, int slab_a, double z_a, int slab_b, double z_b,
+                                           const Vec3& d, bool a_medium, bool b_medium) {
     SegmentTransport st;
-    const double mu = std::abs(d.z);
-    if (slab_a == slab_b && stack.slab(slab_a).sigma_t.is_grey()) {
-        const double sigma = stack.slab(slab_a).sigma_t[0];
-        const double tr = sigma > 0 ? std::exp(-sigma * std::abs(z_a - z_b) / mu) : 1.0;
-        st.tr = Spectrum(tr);
-        st.pdf_ab = b_medium ? sigma * tr / mu : tr;
-        st.pdf_ba = a_medium ? sigma * tr / mu : tr;
-        return st;
-    }
-    st.tr = stack.transmittance(slab_a, z_a, slab_b, z_b, mu);
+    st.tr = stack.transmittance(slab_a, z_a, slab_b, z_b, std::abs(d.z));
     st.pdf_ab = flight_pdf(stack, slab_a, z_a, slab_b, z_b, d, !b_medium);
     st.pdf_ba = flight_pdf(stack, slab_b, z_b, slab_a, z_a, -d, !a_medium);
     return st;

@@ -3,6 +3,7 @@
 // shared by every estimator.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 
 #include "strata/diagnostics.h"
@@ -68,8 +69,22 @@ struct SegmentTransport {
     Spectrum tr{0.0};
     double pdf_ab = 0, pdf_ba = 0;
 };
-SegmentTransport segment_transport(const Stack& stack, int slab_a, double z_a, int slab_b, double z_b, const Vec3& d,
-                                   bool a_medium, bool b_medium);
+SegmentTransport segment_transport_general(const Stack& stack, int slab_a, double z_a, int slab_b, double z_b,
+                                           const Vec3& d, bool a_medium, bool b_medium);
+// Inline: bidirectional connections call it O(n_i n_o) times per sample.
+inline SegmentTransport segment_transport(const Stack& stack, int slab_a, double z_a, int slab_b, double z_b,
+                                          const Vec3& d, bool a_medium, bool b_medium) {
+    if (slab_a != slab_b || !stack.slab(slab_a).sigma_t.is_grey())
+        return segment_transport_general(stack, slab_a, z_a, slab_b, z_b, d, a_medium, b_medium);
+    const double sigma = stack.slab(slab_a).sigma_t[0];
+    const double sigma_mu = sigma / std::abs(d.z);
+    const double tr = sigma > 0 ? std::exp(-sigma_mu * std::abs(z_a - z_b)) : 1.0;
+    SegmentTransport st;
+    st.tr = Spectrum(tr);
+    st.pdf_ab = b_medium ? sigma_mu * tr : tr;
+    st.pdf_ba = a_medium ? sigma_mu * tr : tr;
+    return st;
+}
 
 /// The slab a direction leaving interface i enters (-1 for an exterior).
 inline int slab_toward(const Stack& stack, int i, const Vec3& d) {

@@ -102,7 +102,7 @@ TEST(Cli, HumanReadableOutputIsNotJson) {
     const Output o = capture("eval '" + example("plastic.json") + "' --wi 10 --wo 20 --samples 1000");
     ASSERT_EQ(o.status, 0);
     EXPECT_NE(o.out.find("f"), std::string::npos);
-    EXPECT_THROW((void)json::parse(o.out), json::parse_error);
+    EXPECT_FALSE(json::accept(o.out));
 }
 
 TEST(Cli, BadArgumentsFailWithoutStdout) {
