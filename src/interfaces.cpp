@@ -110,12 +110,14 @@ std::optional<InterfaceSample> DielectricInterface::sample(const Vec3& wo, doubl
     const double F = fresnel_dielectric(std::abs(cos_om), eta);
     const auto c = choose(F, lobes);
     if (c.none()) return std::nullopt;
-    const double dvis = distrib_.D_visible(wo, wm);
+    // D and Lambda(wo) serve both the density and the value.
+    const double D = distrib_.D(wm), lambda_o = distrib_.Lambda(wo);
+    const double dvis = D * std::abs(cos_om) / ((1.0 + lambda_o) * std::abs(wo.z));
     if (uc < c.p_reflect()) {
         const Vec3 wi = reflect(wo, wm);
         if (!same_side(wo, wi)) return std::nullopt;
         const double pdf = dvis / (4.0 * std::abs(cos_om)) * c.p_reflect();
-        const Spectrum f(distrib_.D(wm) * distrib_.G(wo, wi) * F / std::abs(4.0 * wi.z * wo.z));
+        const Spectrum f(D * distrib_.G_from_lambdas(lambda_o, distrib_.Lambda(wi)) * F / std::abs(4.0 * wi.z * wo.z));
         return InterfaceSample{wi, f, pdf, false};
     }
     const Vec3 n = cos_om > 0 ? wm : -wm;
@@ -123,7 +125,7 @@ std::optional<InterfaceSample> DielectricInterface::sample(const Vec3& wo, doubl
     if (!wi || same_side(wo, *wi) || wi->z == 0) return std::nullopt;
     const double denom = sqr(dot(*wi, wm) + cos_om / eta);
     const double pdf = dvis * std::abs(dot(*wi, wm)) / denom * (1.0 - c.p_reflect());
-    double ft = distrib_.D(wm) * distrib_.G(wo, *wi) * (1.0 - F) *
+    double ft = D * distrib_.G_from_lambdas(lambda_o, distrib_.Lambda(*wi)) * (1.0 - F) *
                 std::abs(dot(*wi, wm) * cos_om / (denom * wi->z * wo.z));
     if (mode == TransportMode::Radiance) ft /= sqr(eta);
     return InterfaceSample{*wi, Spectrum(ft), pdf, false};
@@ -174,8 +176,9 @@ std::optional<InterfaceSample> ConductorInterface::sample(const Vec3& wo, double
     const Vec3 wi = reflect(wo, wm);
     if (wi.z <= 0) return std::nullopt;
     const double cos_om = dot(wo, wm);
-    const double pdf = distrib_.D_visible(wo, wm) / (4.0 * std::abs(cos_om));
-    const Spectrum f = fresnel(cos_om) * (distrib_.D(wm) * distrib_.G(wo, wi) / (4.0 * wi.z * wo.z));
+    const double D = distrib_.D(wm), lambda_o = distrib_.Lambda(wo);
+    const double pdf = D / ((1.0 + lambda_o) * 4.0 * wo.z);  // visible-normal density / (4 |wo.m|)
+    const Spectrum f = fresnel(cos_om) * (D * distrib_.G_from_lambdas(lambda_o, distrib_.Lambda(wi)) / (4.0 * wi.z * wo.z));
     return InterfaceSample{wi, f, pdf, false};
 }
 

@@ -25,9 +25,9 @@ Vec3 HenyeyGreenstein::sample(const Vec3& d_in, double u1, double u2) const {
     }
     cos_t = std::clamp(cos_t, -1.0, 1.0);
     const double sin_t = safe_sqrt(1.0 - cos_t * cos_t);
-    const double phi = kTwoPi * u2;
+    const CosSin phi = cos_sin_turns(u2);
     const Frame frame = Frame::from_normal(d_in);
-    return normalize(frame.to_world(Vec3(sin_t * std::cos(phi), sin_t * std::sin(phi), cos_t)));
+    return normalize(frame.to_world(Vec3(sin_t * phi.c, sin_t * phi.s, cos_t)));
 }
 
 }  // namespace strata

@@ -71,9 +71,10 @@ Vec3 MicrofacetDistribution::sample_visible(const Vec3& w_in, double u1, double 
         const double lensq = wh.x * wh.x + wh.y * wh.y;
         const Vec3 t1 = lensq > 0 ? Vec3(-wh.y, wh.x, 0) / std::sqrt(lensq) : Vec3(1, 0, 0);
         const Vec3 t2 = cross(wh, t1);
-        const double r = std::sqrt(u1), phi = kTwoPi * u2;
-        const double p1 = r * std::cos(phi);
-        double p2 = r * std::sin(phi);
+        const double r = std::sqrt(u1);
+        const CosSin phi = cos_sin_turns(u2);
+        const double p1 = r * phi.c;
+        double p2 = r * phi.s;
         const double s = 0.5 * (1.0 + wh.z);
         p2 = (1.0 - s) * safe_sqrt(1.0 - p1 * p1) + s * p2;
         n = t1 * p1 + t2 * p2 + wh * safe_sqrt(1.0 - p1 * p1 - p2 * p2);

@@ -56,9 +56,12 @@ Flight sample_flight(const Stack& stack, int slab, double z, const Vec3& d, Rng&
         const double seg = std::abs(z - zb);
         if (!s.clear()) {
             const double sig = s.sigma_t[path.hero];
-            const double t = sig > 0 ? -std::log1p(-rng.next()) * mu / sig : kInf;
+            const double u = rng.next();
+            const double t = sig > 0 ? -std::log1p(-u) * mu / sig : kInf;
             if (t < seg) {
-                const Spectrum p = s.sigma_t * segment_transmittance(s, t, mu) / mu;
+                // Grey extinction: the transmittance to the sampled distance is 1 - u.
+                const Spectrum tr = s.sigma_t.is_grey() ? Spectrum(1.0 - u) : segment_transmittance(s, t, mu);
+                const Spectrum p = s.sigma_t * tr / mu;
                 fold(p, s.albedo * p);
                 fl.kind = Flight::Kind::Scatter;
                 fl.slab = slab;
