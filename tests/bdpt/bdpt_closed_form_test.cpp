@@ -1,8 +1,8 @@
-// The core issue's closed-form and energy checks, run with the bidirectional
-// estimator: a smooth coat over a Lambertian base, Chandrasekhar's
-// semi-infinite half-space, energy conservation (where the lost part is a
-// delta lobe with a closed form), and energy against the albedo walk on
-// random rough stacks. References come from tests/reference, not the library.
+// The core issue's energy checks, run with the bidirectional estimator, whose
+// eval has no albedo walk of its own: the integral of f |cos| over wo, where
+// the energy a delta lobe takes has a closed form, and against the albedo walk
+// on random rough stacks. (The layered closed forms run with both estimators
+// in tests/core/closed_form_layered_test.cpp.) References: tests/reference.
 #include <cmath>
 #include <string>
 #include <vector>
@@ -11,8 +11,6 @@
 #include <nlohmann/json.hpp>
 
 #include "random_stacks.h"
-#include "reference/chandrasekhar_h.h"
-#include "reference/diffuse_fresnel.h"
 #include "reference/microfacet_reference.h"
 #include "strata/material_io.h"
 #include "strata/constants.h"
@@ -23,14 +21,6 @@ namespace strata {
 namespace {
 
 using nlohmann::json;
-
-Estimate run_bdpt(const Stack& st, const Vec3& wi, const Vec3& wo, std::uint64_t n, std::uint64_t seed) {
-    RunOptions o = test::fixed_run(n, seed);
-    o.method = Method::Bdpt;
-    return estimate_eval(st, wi, wo, o);
-}
-
-std::string where(double ti, double to) { return "theta_i=" + std::to_string(ti) + " theta_o=" + std::to_string(to); }
 
 // The non-delta albedo, integral of f(wi, wo) |cos wo| over wo, with bdpt
 // values at cosine-distributed wo (both hemispheres, one at random, when the
@@ -45,52 +35,6 @@ test::Measured bdpt_albedo(const Stack& st, const Vec3& wi, std::uint64_t n, std
         }
         return eval_bdpt(st, wi, wo, rng) * scale;
     });
-}
-
-TEST(BdptClosedForm, SmoothCoatOverLambertian) {
-    struct Case {
-        double top_ior, slab_ior;
-        Spectrum rho;
-    };
-    for (const Case& c : {Case{1.0, 1.5, {0.9, 0.5, 0.1}}, Case{1.2, 1.9, {1.0, 0.7, 0.3}}}) {
-        const json j = {{"top", {{"ior", c.top_ior}}},
-                        {"layers",
-                         {{{"type", "dielectric"}, {"roughness", 0}},
-                          {{"type", "medium"}, {"ior", c.slab_ior}, {"thickness", 0.3}, {"sigma_t", 0}},
-                          {{"type", "diffuse"}, {"reflectance", {c.rho[0], c.rho[1], c.rho[2]}}}}}};
-        const Stack st(parse_material(j));
-        const double eta = c.slab_ior / c.top_ior;
-        const double f_int = ref::diffuse_fresnel_reflectance(c.slab_ior, c.top_ior);
-        for (const auto& [ti, to] : std::vector<std::pair<double, double>>{{0, 0}, {30, 60}, {75, 20}}) {
-            const Vec3 wi = direction_from_degrees(ti, 0), wo = direction_from_degrees(to, 140);
-            const double Fi = ref::fresnel_dielectric_exact(wi.z, c.top_ior, c.slab_ior);
-            const double Fo = ref::fresnel_dielectric_exact(wo.z, c.top_ior, c.slab_ior);
-            Spectrum expected;
-            for (std::size_t k = 0; k < 3; ++k)
-                expected[k] = c.rho[k] * (1 - Fi) * (1 - Fo) / (ref::kPi * eta * eta * (1 - c.rho[k] * f_int));
-            const Estimate e = run_bdpt(st, wi, wo, 1 << 14, 101);
-            EXPECT_TRUE(test::agree(e, expected)) << where(ti, to) << " slab ior " << c.slab_ior;
-            EXPECT_EQ(e.diag.invalid, 0u);
-        }
-    }
-}
-
-TEST(BdptClosedForm, SemiInfiniteIsotropicHalfSpaceMatchesChandrasekhar) {
-    for (double omega : {0.5, 0.95}) {
-        const json j = {{"layers",
-                         {{{"type", "dielectric"}, {"roughness", 0}},
-                          {{"type", "medium"}, {"ior", 1.0}, {"thickness", "inf"}, {"sigma_t", 1.0}, {"albedo", omega},
-                           {"g", 0}},
-                          {{"type", "dielectric"}}}}};
-        const Stack st(parse_material(j));
-        const ref::HFunction H(omega);
-        for (const auto& [ti, to] : std::vector<std::pair<double, double>>{{0, 0}, {30, 60}, {75, 20}, {60, 85}}) {
-            const Vec3 wi = direction_from_degrees(ti, 0), wo = direction_from_degrees(to, 110);
-            const Estimate e = run_bdpt(st, wi, wo, 1 << 14, 202);
-            EXPECT_TRUE(test::agree(e, Spectrum(H.brdf(wi.z, wo.z)))) << where(ti, to) << " omega " << omega;
-            EXPECT_EQ(e.diag.invalid + e.diag.safety_capped + e.diag.depth_limited, 0u);
-        }
-    }
 }
 
 // Smooth coat, non-absorbing scattering slab, white Lambertian base: nothing

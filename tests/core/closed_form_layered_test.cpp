@@ -1,4 +1,5 @@
-// Layered stacks with exact solutions, against the unidirectional estimator:
+// Layered stacks with exact solutions, against the unidirectional and the
+// bidirectional estimator:
 // a smooth coat over a Lambertian base (the classic closed form with the
 // internal diffuse Fresnel reflectance) and Chandrasekhar's semi-infinite
 // isotropic half-space (H-function BRDF).
@@ -20,6 +21,16 @@ using nlohmann::json;
 
 namespace {
 std::string where(double ti, double to) { return "theta_i=" + std::to_string(ti) + " theta_o=" + std::to_string(to); }
+
+// Every closed form is checked with both estimators (issue 3: the core's
+// closed-form tests also pass with --method bdpt); bdpt has lower variance
+// per sample and costs more, so it gets fewer samples.
+const Method kMethods[] = {Method::Uni, Method::Bdpt};
+Estimate run(const Stack& stack, const Vec3& wi, const Vec3& wo, Method m, std::uint64_t seed) {
+    RunOptions o = test::fixed_run(m == Method::Uni ? 1 << 17 : 1 << 14, seed);
+    o.method = m;
+    return estimate_eval(stack, wi, wo, o);
+}
 }  // namespace
 
 TEST(ClosedFormLayered, ReferenceDiffuseFresnelSatisfiesTheInversionIdentity) {
@@ -55,9 +66,11 @@ TEST(ClosedFormLayered, SmoothCoatOverLambertianMatchesClosedForm) {
             Spectrum expected;
             for (std::size_t k = 0; k < 3; ++k)
                 expected[k] = c.rho[k] * (1 - Fi) * (1 - Fo) / (ref::kPi * eta * eta * (1 - c.rho[k] * f_int));
-            const Estimate e = test::run_eval(stack, wi, wo, 1 << 17, 101);
-            EXPECT_TRUE(test::agree(e, expected)) << where(ti, to) << " slab ior " << c.slab_ior;
-            EXPECT_EQ(e.diag.invalid, 0u);
+            for (Method m : kMethods) {
+                const Estimate e = run(stack, wi, wo, m, 101);
+                EXPECT_TRUE(test::agree(e, expected)) << where(ti, to) << " slab ior " << c.slab_ior << " " << method_name(m);
+                EXPECT_EQ(e.diag.invalid, 0u);
+            }
         }
     }
 }
@@ -95,9 +108,11 @@ TEST(ClosedFormLayered, SemiInfiniteIsotropicHalfSpaceMatchesChandrasekhar) {
         for (const auto& [ti, to] : angles) {
             const Vec3 wi = direction_from_degrees(ti, 0), wo = direction_from_degrees(to, 110);
             const Spectrum expected(H.brdf(wi.z, wo.z));
-            const Estimate e = test::run_eval(stack, wi, wo, 1 << 17, 202);
-            EXPECT_TRUE(test::agree(e, expected)) << where(ti, to) << " omega " << omega;
-            EXPECT_EQ(e.diag.invalid + e.diag.safety_capped + e.diag.depth_limited, 0u);
+            for (Method m : kMethods) {
+                const Estimate e = run(stack, wi, wo, m, 202);
+                EXPECT_TRUE(test::agree(e, expected)) << where(ti, to) << " omega " << omega << " " << method_name(m);
+                EXPECT_EQ(e.diag.invalid + e.diag.safety_capped + e.diag.depth_limited, 0u);
+            }
         }
     }
 }
