@@ -44,6 +44,13 @@ Flight sample_flight(const Stack& stack, int slab, double z, const Vec3& d, Rng&
     // Folds one event with per-channel densities p (and integrand g = albedo * p
     // for a scatter, p for a crossing) into the path's channel MIS state.
     auto fold = [&](const Spectrum& p, const Spectrum& g) {
+        // Grey densities leave the ratios alone (their average is 1 after every
+        // fold), so the channel MIS density is p itself.
+        if (p.is_grey()) {
+            fl.weight *= g / p[0];
+            fl.pdf *= p[0];
+            return;
+        }
         const double m = (path.ratio * p).average();
         fl.weight *= g / m;
         path.ratio = path.ratio * p / m;
