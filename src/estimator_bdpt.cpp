@@ -332,6 +332,7 @@ Spectrum estimate(const Stack& stack, const Vec3& wi, const Vec3& wo, Rng& rng, 
         running_sums(B, MB);
     }
     const int na = int(A.size()), nb = int(B.size());
+    std::uint64_t contributed = 0;
     Connection c;
     for (int s = 1; s <= na; ++s)
         for (int t = 1; t <= nb; ++t)
@@ -345,7 +346,12 @@ Spectrum estimate(const Stack& stack, const Vec3& wi, const Vec3& wo, Rng& rng, 
                     w = weight_of(A, MA, B, MB, s, t, u, c);
                 }
                 f += c.value * w;
+                ++contributed;
             }
+    if (diag) {
+        diag->connection_pairs += 2 * std::uint64_t(na) * std::uint64_t(nb);
+        diag->connections += contributed;
+    }
     if (!f.is_finite()) {
         if (diag) ++diag->invalid;
         return Spectrum(0.0);

@@ -61,9 +61,14 @@ Stack load_stack(const std::string& path) {
     }
 }
 
-Method method_option(const std::string& name) {
+std::optional<Method> method_option(const std::string& name) {
+    if (name == "auto") return std::nullopt;
     if (const auto m = parse_method(name)) return *m;
-    throw UsageError(fmt::format("--method: expected uni, bdpt or bdpt-naive, got \"{}\"", name));
+    throw UsageError(fmt::format("--method: expected auto, uni, bdpt or bdpt-naive, got \"{}\"", name));
+}
+
+Method resolve_method(const std::optional<Method>& choice, const Stack& stack, double min_gain) {
+    return choice ? *choice : choose_method(stack, min_gain).method;
 }
 
 nlohmann::json to_json(const Spectrum& s) {

@@ -30,7 +30,11 @@ std::uint64_t positive_count(std::int64_t n, const std::string& option);
 
 /// Load and build a stack; errors become UsageError-like MaterialErrors.
 Stack load_stack(const std::string& path);
-Method method_option(const std::string& name);
+/// --method: "auto" (empty result: choose per stack with choose_method) or an
+/// explicit estimator; anything else is a UsageError.
+std::optional<Method> method_option(const std::string& name);
+/// The estimator for `stack`: the explicit one, or choose_method's pick.
+Method resolve_method(const std::optional<Method>& choice, const Stack& stack, double min_gain = kEvalMinGain);
 
 nlohmann::json to_json(const Spectrum& s);
 std::string format_spectrum(const Spectrum& s);

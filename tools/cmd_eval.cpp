@@ -13,7 +13,7 @@ namespace strata::cli {
 
 namespace {
 struct EvalArgs {
-    std::string material, wi, wo, method = "uni";
+    std::string material, wi, wo, method = "auto";
     std::int64_t samples = 1 << 16;
     std::int64_t batch_samples = 64;
     std::uint64_t seed = 1;
@@ -33,10 +33,11 @@ void run_eval_batch(const EvalArgs& a) {
         throw UsageError("--stdin: the directions come from standard input; drop --wi and --wo");
     RunOptions opt;
     opt.samples = positive_count(a.batch_samples, "--batch-samples");
-    opt.method = method_option(a.method);
+    const auto method = method_option(a.method);
     opt.walk.max_depth = a.max_depth;
     const auto queries = read_queries(std::cin);
     const Stack stack = load_stack(a.material);
+    opt.method = resolve_method(method, stack);  // once for the whole batch
     Diagnostics diag;
     std::mutex diag_mutex;
     run_batch(queries, [&](std::size_t i, const Query& q) {
@@ -60,9 +61,10 @@ void run_eval(const EvalArgs& a) {
     RunOptions opt;
     opt.samples = positive_count(a.samples, "--samples");
     opt.seed = a.seed;
-    opt.method = method_option(a.method);
+    const auto method = method_option(a.method);
     opt.walk.max_depth = a.max_depth;
     const Stack stack = load_stack(a.material);
+    opt.method = resolve_method(method, stack);
     Progress progress(!a.json);
     opt.progress = &Progress::callback;
     opt.progress_user = &progress;
@@ -86,7 +88,7 @@ void register_eval(CLI::App& app) {
     cmd->add_option("--wo", args->wo, "Direction toward the viewer: THETA[,PHI] in degrees");
     cmd->add_option("--samples,-n", args->samples, "Number of samples")->capture_default_str();
     cmd->add_option("--seed", args->seed, "Random seed")->capture_default_str();
-    cmd->add_option("--method", args->method, "Estimator: uni, bdpt or bdpt-naive")->capture_default_str();
+    cmd->add_option("--method", args->method, "Estimator: auto (the more efficient of uni and bdpt for this material, by a short pilot), uni, bdpt or bdpt-naive")->capture_default_str();
     cmd->add_option("--max-depth", args->max_depth, "Cap the walk at this many vertices (biased; 0 = off)")
         ->check(CLI::Range(0, 1 << 30))
         ->capture_default_str();

@@ -16,7 +16,7 @@ namespace strata::cli {
 
 namespace {
 struct LobeArgs {
-    std::string material, wi, output, scale = "log", method = "uni", uv, csv;
+    std::string material, wi, output, scale = "log", method = "auto", uv, csv;
     int resolution = 128;
     std::int64_t spp = 64;
     double decades = 4;
@@ -37,7 +37,7 @@ void run_lobe(const LobeArgs& a) {
     using namespace strata::preview;
     LobeSettings s;
     s.wi = parse_direction(a.wi, "--wi");
-    s.method = method_option(a.method);
+    const auto method = method_option(a.method);
     if (a.resolution < 8 || a.resolution > 2048) throw UsageError("--res: expected a disk diameter in [8, 2048] pixels");
     s.resolution = a.resolution;
     s.spp = int(std::min<std::uint64_t>(positive_count(a.spp, "--spp"), 1u << 24));
@@ -48,6 +48,7 @@ void run_lobe(const LobeArgs& a) {
     if (a.output.size() < 4 || a.output.substr(a.output.size() - 4) != ".png")
         throw UsageError(fmt::format("-o: expected a file ending in .png, got \"{}\"", a.output));
     const Stack stack = load_stack_at(a.material, uv_option(a.uv));
+    s.method = resolve_method(method, stack);
 
     Progress progress(!a.json);
     s.progress = &Progress::callback;
@@ -98,7 +99,7 @@ void register_lobe(CLI::App& app) {
     cmd->add_option("-o,--output", a->output, "Output PNG")->required();
     cmd->add_option("--scale", a->scale, "Colour scale: log or linear")->capture_default_str();
     cmd->add_option("--decades", a->decades, "Decades below the maximum shown by the log scale")->capture_default_str();
-    cmd->add_option("--method", a->method, "Estimator: uni or bdpt")->capture_default_str();
+    cmd->add_option("--method", a->method, "Estimator: auto (the more efficient for this material), uni or bdpt")->capture_default_str();
     cmd->add_option("--res", a->resolution, "Disk diameter in pixels")->capture_default_str();
     cmd->add_option("--spp", a->spp, "Eval samples per pixel")->capture_default_str();
     cmd->add_option("--seed", a->seed, "Random seed")->capture_default_str();

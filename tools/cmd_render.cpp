@@ -13,7 +13,7 @@ namespace strata::cli {
 
 namespace {
 struct RenderArgs {
-    std::string material, output, exr, scene = "sphere", env = "studio", method = "uni", size = "512x512";
+    std::string material, output, exr, scene = "sphere", env = "studio", method = "auto", size = "512x512";
     std::int64_t spp = 16;
     int threads = 0;
     std::uint64_t seed = 1;
@@ -50,7 +50,7 @@ void run_render(const RenderArgs& a) {
     if (a.threads < 0) throw UsageError(fmt::format("--threads: expected a count >= 0, got {}", a.threads));
     s.threads = a.threads;
     s.seed = a.seed;
-    s.method = method_option(a.method);
+    const auto method = method_option(a.method);
     if (a.max_bounces < 0) throw UsageError("--max-bounces: expected a count >= 0 (0 = unlimited)");
     s.max_bounces = a.max_bounces;
     s.bsdf_evals = int(positive_count(a.bsdf_evals, "--bsdf-evals"));
@@ -73,7 +73,10 @@ void run_render(const RenderArgs& a) {
     }
     const MaterialTemplate material = load_material_template(a.material);
     try {
-        Stack check(material.base);
+        const Stack base(material.base);
+        // A textured material: chosen for its base description. The BSDF's
+        // eval is one of several noise sources of a pixel, so bdpt must win by more.
+        s.method = resolve_method(method, base, kRenderMinGain);
     } catch (const std::invalid_argument& e) {
         throw MaterialError(a.material + ": " + e.what());
     }
@@ -124,7 +127,7 @@ void register_render(CLI::App& app) {
         ->capture_default_str();
     cmd->add_option("--env", a->env, "studio (built in), uniform:R,G,B, or an equirectangular .hdr/.exr file")
         ->capture_default_str();
-    cmd->add_option("--method", a->method, "Estimator inside the BSDF: uni or bdpt")->capture_default_str();
+    cmd->add_option("--method", a->method, "Estimator inside the BSDF: auto (bdpt where it is over 4x as efficient for this material), uni or bdpt")->capture_default_str();
     cmd->add_option("--spp", a->spp, "Samples per pixel")->capture_default_str();
     cmd->add_option("--size", a->size, "Image size WxH")->capture_default_str();
     cmd->add_option("--threads", a->threads, "Worker threads (0 = all cores)")->capture_default_str();

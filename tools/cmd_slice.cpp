@@ -21,7 +21,7 @@ namespace strata::cli {
 
 namespace {
 struct SliceArgs {
-    std::string material, wi, plane = "0", csv, methods = "uni", plot, uv;
+    std::string material, wi, plane = "0", csv, methods = "auto", plot, uv;
     double step = 2;
     std::int64_t samples = 1 << 14;
     std::uint64_t seed = 1;
@@ -47,10 +47,10 @@ void run_slice(const SliceArgs& a) {
     const double phi = parse_angle(a.plane, "--plane", -360, 360);
     if (!(a.step >= 0.05 && a.step <= 45)) throw UsageError("--step: expected degrees in [0.05, 45]");
     if (a.csv.empty()) throw UsageError("--csv: give the output CSV file");
-    std::vector<Method> methods;
+    std::vector<std::optional<Method>> choices;
     std::stringstream ms(a.methods);
-    for (std::string m; std::getline(ms, m, ',');) methods.push_back(method_option(m));
-    if (methods.empty()) throw UsageError("--method: expected a comma-separated list, e.g. uni,bdpt");
+    for (std::string m; std::getline(ms, m, ',');) choices.push_back(method_option(m));
+    if (choices.empty()) throw UsageError("--method: expected a comma-separated list, e.g. uni,bdpt");
     std::optional<std::pair<double, double>> uv;
     if (!a.uv.empty()) {
         try {
@@ -60,6 +60,8 @@ void run_slice(const SliceArgs& a) {
         }
     }
     const Stack stack = preview::load_stack_at(a.material, uv);
+    std::vector<Method> methods;
+    for (const auto& c : choices) methods.push_back(resolve_method(c, stack));
     RunOptions opt;
     opt.samples = positive_count(a.samples, "--samples");
     opt.seed = a.seed;
@@ -129,7 +131,7 @@ void register_slice(CLI::App& app) {
     cmd->add_option("--wi", a->wi, "Incident polar angle THETA in degrees")->required();
     cmd->add_option("--plane", a->plane, "Azimuth PHI of the plane of incidence (wi lies at PHI)")->capture_default_str();
     cmd->add_option("--csv", a->csv, "Output CSV")->required();
-    cmd->add_option("--method", a->methods, "Comma-separated estimators, e.g. uni,bdpt")->capture_default_str();
+    cmd->add_option("--method", a->methods, "Comma-separated estimators (auto, uni, bdpt, bdpt-naive), e.g. uni,bdpt")->capture_default_str();
     cmd->add_option("--step", a->step, "Angular step in degrees")->capture_default_str();
     cmd->add_option("--samples,-n", a->samples, "Samples per point")->capture_default_str();
     cmd->add_option("--seed", a->seed, "Random seed")->capture_default_str();

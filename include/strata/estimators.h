@@ -45,6 +45,26 @@ Spectrum eval_bdpt_naive(const Stack& stack, const Vec3& wi, const Vec3& wo, Rng
 Spectrum eval_sample(Method method, const Stack& stack, const Vec3& wi, const Vec3& wo, Rng& rng,
                      const WalkOptions& opt = {}, Diagnostics* diag = nullptr);
 
+/// The more efficient of `uni` and `bdpt` for a stack, by a deterministic
+/// pilot (src/method_choice.cpp, docs/bdpt-weights.md): at fixed direction
+/// pairs (a transmission pair too when the stack transmits) and fixed seeds,
+/// each estimator's relative variance times its cost, where cost is the work
+/// it counted (vertices, contributing connections) weighted by per-item costs
+/// measured once. Counted work rather than time keeps the choice a function
+/// of the stack alone. bdpt is picked when it is at least `min_gain` times as
+/// efficient: near ties go to uni, the cheaper per sample (a renderer, whose
+/// eval is one of several sources of noise, should ask for more). Costs
+/// ~0.1 s of CPU.
+struct MethodChoice {
+    Method method = Method::Uni;
+    /// Geometric mean over the pilot pairs of efficiency(bdpt) / efficiency(uni).
+    double bdpt_over_uni = 0;
+    int pairs = 0;  ///< pilot pairs where f is not zero
+};
+inline constexpr double kEvalMinGain = 1.5;    ///< eval, lobe, slice
+inline constexpr double kRenderMinGain = 4.0;  ///< the preview renderer's BSDF
+MethodChoice choose_method(const Stack& stack, double min_gain = kEvalMinGain);
+
 /// A walk that scatters through the stack until it leaves it.
 struct ScatteredDirection {
     Vec3 w;           ///< exit direction, pointing away from the stack

@@ -71,14 +71,26 @@ TEST(Cli, EvalJsonIsOneObjectWithTheLibraryValue) {
     const json j = single_object(o.out);
     EXPECT_EQ(keys_of(j), (std::set<std::string>{"value", "stderr", "samples", "seconds", "method"}));
     EXPECT_EQ(j["samples"].get<std::uint64_t>(), 20000u);
-    EXPECT_EQ(j["method"], "uni");
     EXPECT_GE(j["seconds"].get<double>(), 0.0);
 
+    // The default method is auto: the library's choice for this material.
     const Stack stack(load_material(file));
-    const Estimate e = test::run_eval(stack, direction_from_degrees(30, 0), direction_from_degrees(45, 120), 20000, 9);
+    RunOptions opt = test::fixed_run(20000, 9);
+    opt.method = choose_method(stack).method;
+    EXPECT_EQ(j["method"], std::string(method_name(opt.method)));
+    const Estimate e = estimate_eval(stack, direction_from_degrees(30, 0), direction_from_degrees(45, 120), opt);
     EXPECT_TRUE(test::close_relative(spectrum_of(j["value"]), e.mean, 1e-12));
     EXPECT_TRUE(test::close_relative(spectrum_of(j["stderr"]), e.stderr_, 1e-12));
     EXPECT_GT(e.mean.max(), 0);
+}
+
+TEST(Cli, ExplicitMethodsAreReportedAsGiven) {
+    for (const char* m : {"uni", "bdpt", "bdpt-naive"}) {
+        const Output o = capture("eval '" + example("car-paint.json") + "' --wi 30 --wo 45,180 --samples 64 --method " +
+                                 m + " --json");
+        ASSERT_EQ(o.status, 0) << o.out;
+        EXPECT_EQ(single_object(o.out)["method"], m);
+    }
 }
 
 TEST(Cli, AlbedoJsonIsOneObjectWithTheLibraryValues) {

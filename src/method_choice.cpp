@@ -1,0 +1,92 @@
+// Choosing between the unidirectional and the bidirectional estimator per
+// stack (issue 3: bdpt is the default wherever it is the more efficient).
+//
+// Which one wins depends on the stack far more than on the directions: uni
+// is 2-4x more efficient on rough coats, diffuse bases and thick media, while
+// bdpt wins by 10x to 1000x where uni has only sample-then-evaluate
+// strategies for a chain of glossy events (a glossy base under a smooth or
+// glossy coat, or a glossy coat over a nearly index-matched inner interface,
+// as in the car paint example): there uni's samples are heavy-tailed. The
+// pilot measures that directly instead of guessing it from roughness values.
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "strata/estimators.h"
+
+namespace strata {
+
+namespace {
+
+// Cost per sample in units of one unidirectional vertex, fitted (least
+// squares, 2-core Xeon VM) to the measured time per sample of 12 stacks: a uni
+// sample costs a fixed part (the direct term, the presampled exit) plus its
+// vertices, a bdpt sample its two subpaths' vertices (each with its recorded
+// reverse densities) plus the connections that contributed. The fit predicts
+// the bdpt / uni cost ratio to within ~25% on those stacks.
+constexpr double kUniFixed = 7.0;
+constexpr double kBdptPerVertex = 3.5;
+constexpr double kBdptPerConnection = 0.23;
+
+constexpr std::uint64_t kUniPilotSamples = 1 << 13;
+constexpr std::uint64_t kBdptPilotSamples = 1 << 10;
+
+// Mean over the non-black channels of var / mean^2 for one sample.
+double relative_variance(const Estimate& e) {
+    double sum = 0;
+    int channels = 0;
+    for (std::size_t c = 0; c < Spectrum::size(); ++c) {
+        if (!(e.mean[c] > 0)) continue;
+        const double var = e.stderr_[c] * e.stderr_[c] * double(e.samples);
+        sum += var / (e.mean[c] * e.mean[c]);
+        ++channels;
+    }
+    return channels ? sum / channels : 0.0;
+}
+
+double work_per_sample(const Estimate& e, Method m) {
+    const double n = double(e.samples);
+    if (m == Method::Uni) return kUniFixed + double(e.diag.vertices) / n;
+    return (kBdptPerVertex * double(e.diag.vertices) + kBdptPerConnection * double(e.diag.connections)) / n;
+}
+
+}  // namespace
+
+MethodChoice choose_method(const Stack& stack, double min_gain) {
+    MethodChoice choice;
+    std::vector<std::pair<Vec3, Vec3>> pairs = {
+        {direction_from_degrees(30, 0), direction_from_degrees(50, 180)},
+        {direction_from_degrees(10, 0), direction_from_degrees(70, 90)},
+        {direction_from_degrees(60, 0), direction_from_degrees(20, 180)},
+    };
+    if (stack.transmissive()) pairs.push_back({direction_from_degrees(30, 0), direction_from_degrees(140, 200)});
+    double log_sum = 0;
+    std::uint64_t seed = 0x9170;
+    for (const auto& [wi, wo] : pairs) {
+        RunOptions o;
+        o.seed = ++seed;
+        o.method = Method::Uni;
+        o.samples = kUniPilotSamples;
+        const Estimate u = estimate_eval(stack, wi, wo, o);
+        o.method = Method::Bdpt;
+        o.samples = kBdptPilotSamples;
+        const Estimate b = estimate_eval(stack, wi, wo, o);
+        if (u.mean.is_black() && b.mean.is_black()) continue;
+        const double cost_u = relative_variance(u) * work_per_sample(u, Method::Uni);
+        const double cost_b = relative_variance(b) * work_per_sample(b, Method::Bdpt);
+        // An estimator without variance here (a single interface: both are
+        // exact) wins outright; ties go to uni, the cheaper one per sample.
+        double log_ratio;
+        if (cost_u == 0) log_ratio = -50;
+        else if (cost_b == 0) log_ratio = 50;
+        else log_ratio = std::clamp(std::log(cost_u / cost_b), -50.0, 50.0);
+        log_sum += log_ratio;
+        ++choice.pairs;
+    }
+    if (choice.pairs == 0) return choice;  // f is zero (all-delta stacks): nothing to choose
+    choice.bdpt_over_uni = std::exp(log_sum / choice.pairs);
+    choice.method = choice.bdpt_over_uni > min_gain ? Method::Bdpt : Method::Uni;
+    return choice;
+}
+
+}  // namespace strata

@@ -1,0 +1,79 @@
+// choose_method: the default estimator is the more efficient one per stack
+// (issue 3). The choice must be deterministic, must pick bdpt where uni's
+// samples are heavy-tailed (chains of glossy events: the car paint example, a
+// glossy base under a smooth coat) and uni where it is several times more
+// efficient (rough coats, diffuse bases, thick media). The decisive cases
+// below differ by 5x to 200x in efficiency, far from the threshold.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "strata/estimators.h"
+#include "strata/material_io.h"
+#include "support/stats.h"
+
+namespace strata {
+namespace {
+
+Stack example(const std::string& name) {
+    return Stack(load_material(std::string(STRATA_SOURCE_DIR) + "/examples/materials/" + name));
+}
+Stack from_json(const char* text) { return Stack(parse_material_text(text)); }
+
+TEST(MethodChoice, IsDeterministic) {
+    const Stack st = example("translucent-sheet.json");
+    const MethodChoice a = choose_method(st), b = choose_method(st);
+    EXPECT_EQ(a.method, b.method);
+    EXPECT_EQ(a.bdpt_over_uni, b.bdpt_over_uni);
+    EXPECT_EQ(a.pairs, 4);  // a transmissive stack gets the transmission pair too
+}
+
+TEST(MethodChoice, PicksBdptForChainsOfGlossyEvents) {
+    const MethodChoice paint = choose_method(example("car-paint.json"));
+    EXPECT_EQ(paint.method, Method::Bdpt);
+    EXPECT_GT(paint.bdpt_over_uni, 20.0);
+    const MethodChoice glossy_base = choose_method(from_json(R"({"layers": [
+        {"type": "dielectric", "roughness": 0},
+        {"type": "medium", "ior": 1.5, "thickness": 1, "sigma_t": 0},
+        {"type": "conductor", "eta": [0.2, 0.9, 1.1], "k": [3.9, 2.4, 2.2], "roughness": 0.02}]})"));
+    EXPECT_EQ(glossy_base.method, Method::Bdpt);
+    EXPECT_GT(glossy_base.bdpt_over_uni, 2.0);
+}
+
+TEST(MethodChoice, PicksUniWhereItIsClearlyMoreEfficient) {
+    for (const char* name : {"semi-infinite.json", "lacquered-copper.json", "translucent-sheet.json"}) {
+        const MethodChoice c = choose_method(example(name));
+        EXPECT_EQ(c.method, Method::Uni) << name;
+        EXPECT_LT(c.bdpt_over_uni, 0.7) << name;
+    }
+    const MethodChoice thick = choose_method(from_json(R"({"layers": [
+        {"type": "dielectric", "roughness": 0.3},
+        {"type": "medium", "ior": 1.5, "thickness": 4, "sigma_t": 1, "albedo": 0.95},
+        {"type": "diffuse", "reflectance": 0.6}]})"));
+    EXPECT_EQ(thick.method, Method::Uni);
+}
+
+// The pilot's premise, without timing: on the car paint uni's relative
+// variance per sample is orders of magnitude above bdpt's (heavy tails), more
+// than any cost ratio between them (bdpt costs 3x-17x a uni sample).
+TEST(MethodChoice, CarPaintVarianceGapExceedsAnyCostRatio) {
+    const Stack st = example("car-paint.json");
+    const Vec3 wi = direction_from_degrees(30, 0), wo = direction_from_degrees(50, 180);
+    auto relvar = [&](Method m, std::uint64_t n) {
+        RunOptions o = test::fixed_run(n, 77);
+        o.method = m;
+        const Estimate e = estimate_eval(st, wi, wo, o);
+        return e.stderr_[0] * e.stderr_[0] * double(n) / (e.mean[0] * e.mean[0]);
+    };
+    EXPECT_GT(relvar(Method::Uni, 1 << 18), 50.0 * relvar(Method::Bdpt, 1 << 14));
+}
+
+TEST(MethodChoice, ZeroValuedStacksKeepUni) {
+    // One smooth dielectric: eval is zero everywhere (its lobes are deltas).
+    const MethodChoice c = choose_method(from_json(R"({"bottom": {"ior": 1.5}, "layers": [{"type": "dielectric"}]})"));
+    EXPECT_EQ(c.method, Method::Uni);
+    EXPECT_EQ(c.pairs, 0);
+}
+
+}  // namespace
+}  // namespace strata
