@@ -4,13 +4,16 @@
 //    benchmark setting that makes paths long; it biases the estimate), with
 //    Russian roulette off so that both subpaths have exactly L vertices.
 // 2. Efficiency = 1 / (relative variance x time per sample), bdpt vs uni at
-//    fixed direction pairs: counters "rel_var" and "efficiency" (per second).
+//    fixed direction pairs: counters "rel_var" and "efficiency" (per second),
+//    on the three stacks and on two where bdpt is the one that wins.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
 #include <limits>
+#include <string>
 
 #include "strata/estimators.h"
+#include "strata/material_io.h"
 
 namespace {
 
@@ -57,6 +60,20 @@ StackDesc coated_conductor() {
     metal.k = Spectrum({3.9, 2.4, 2.2});
     d.interfaces = {rough(0.1), metal};
     d.slabs = {medium(1.5, 0.5, 0.0, 1.0, 0.0)};
+    return d;
+}
+// Where bdpt wins: a glossy (alpha 0.02) conductor under a smooth coat, and
+// the car paint example (a glossy coat over a nearly index-matched rough
+// inner interface), both at wi = 30, wo = 50 deg (off the specular direction).
+StackDesc glossy_base() {
+    StackDesc d;
+    InterfaceDesc coat;  // smooth
+    InterfaceDesc metal = rough(0.02);
+    metal.kind = InterfaceDesc::Kind::Conductor;
+    metal.eta = Spectrum({0.2, 0.9, 1.1});
+    metal.k = Spectrum({3.9, 2.4, 2.2});
+    d.interfaces = {coat, metal};
+    d.slabs = {medium(1.5, 1.0, 0.0, 1.0, 0.0)};
     return d;
 }
 // Thin transmissive sheet.
@@ -114,11 +131,22 @@ void BM_Eff_CoatedConductor(benchmark::State& s, Method m) { efficiency(s, coate
 void BM_Eff_ThinSheet(benchmark::State& s, Method m) {
     efficiency(s, thin_sheet(), m, kWi, direction_from_degrees(150, 30));
 }
+void BM_Eff_GlossyBase(benchmark::State& s, Method m) {
+    efficiency(s, glossy_base(), m, kWi, direction_from_degrees(50, 180));
+}
+void BM_Eff_CarPaint(benchmark::State& s, Method m) {
+    efficiency(s, load_material(std::string(STRATA_SOURCE_DIR) + "/examples/materials/car-paint.json"), m, kWi,
+               direction_from_degrees(50, 180));
+}
 BENCHMARK_CAPTURE(BM_Eff_ThickBright, uni, Method::Uni)->Iterations(400000);
 BENCHMARK_CAPTURE(BM_Eff_ThickBright, bdpt, Method::Bdpt)->Iterations(40000);
 BENCHMARK_CAPTURE(BM_Eff_CoatedConductor, uni, Method::Uni)->Iterations(400000);
 BENCHMARK_CAPTURE(BM_Eff_CoatedConductor, bdpt, Method::Bdpt)->Iterations(100000);
 BENCHMARK_CAPTURE(BM_Eff_ThinSheet, uni, Method::Uni)->Iterations(400000);
 BENCHMARK_CAPTURE(BM_Eff_ThinSheet, bdpt, Method::Bdpt)->Iterations(100000);
+BENCHMARK_CAPTURE(BM_Eff_GlossyBase, uni, Method::Uni)->Iterations(400000);
+BENCHMARK_CAPTURE(BM_Eff_GlossyBase, bdpt, Method::Bdpt)->Iterations(100000);
+BENCHMARK_CAPTURE(BM_Eff_CarPaint, uni, Method::Uni)->Iterations(400000);
+BENCHMARK_CAPTURE(BM_Eff_CarPaint, bdpt, Method::Bdpt)->Iterations(40000);
 
 }  // namespace
