@@ -30,6 +30,11 @@ constexpr double kBdptPerConnection = 0.23;
 
 constexpr std::uint64_t kUniPilotSamples = 1 << 13;
 constexpr std::uint64_t kBdptPilotSamples = 1 << 10;
+// Work cap per estimator and pair, in uni-vertex units (~0.5 s): typical
+// pilots need ~30x less, but bdpt on a thick albedo-1 stack can cost
+// millions of connections per sample, and the pilot must never stall a run.
+constexpr double kPilotWorkBudget = 5e6;
+constexpr std::uint64_t kProbeSamples = 64;
 
 // Mean over the non-black channels of var / mean^2 for one sample.
 double relative_variance(const Estimate& e) {
@@ -50,6 +55,20 @@ double work_per_sample(const Estimate& e, Method m) {
     return (kBdptPerVertex * double(e.diag.vertices) + kBdptPerConnection * double(e.diag.connections)) / n;
 }
 
+// A pilot estimate with `samples` samples, or fewer when a probe of its work
+// per sample says they would exceed the budget (counted work: deterministic).
+Estimate pilot(const Stack& stack, const Vec3& wi, const Vec3& wo, Method m, std::uint64_t samples,
+               std::uint64_t seed) {
+    RunOptions o;
+    o.seed = seed;
+    o.method = m;
+    o.samples = kProbeSamples;
+    const Estimate probe = estimate_eval(stack, wi, wo, o);
+    const double affordable = kPilotWorkBudget / std::max(1.0, work_per_sample(probe, m));
+    o.samples = std::clamp<std::uint64_t>(std::uint64_t(affordable), kProbeSamples, samples);
+    return o.samples == kProbeSamples ? probe : estimate_eval(stack, wi, wo, o);
+}
+
 }  // namespace
 
 MethodChoice choose_method(const Stack& stack, double min_gain) {
@@ -63,14 +82,9 @@ MethodChoice choose_method(const Stack& stack, double min_gain) {
     double log_sum = 0;
     std::uint64_t seed = 0x9170;
     for (const auto& [wi, wo] : pairs) {
-        RunOptions o;
-        o.seed = ++seed;
-        o.method = Method::Uni;
-        o.samples = kUniPilotSamples;
-        const Estimate u = estimate_eval(stack, wi, wo, o);
-        o.method = Method::Bdpt;
-        o.samples = kBdptPilotSamples;
-        const Estimate b = estimate_eval(stack, wi, wo, o);
+        ++seed;
+        const Estimate u = pilot(stack, wi, wo, Method::Uni, kUniPilotSamples, seed);
+        const Estimate b = pilot(stack, wi, wo, Method::Bdpt, kBdptPilotSamples, seed);
         if (u.mean.is_black() && b.mean.is_black()) continue;
         const double cost_u = relative_variance(u) * work_per_sample(u, Method::Uni);
         const double cost_b = relative_variance(b) * work_per_sample(b, Method::Bdpt);
