@@ -3,7 +3,7 @@
 //
 // Which one wins depends on the stack far more than on the directions: uni
 // is 2-4x more efficient on rough coats, diffuse bases and thick media, while
-// bdpt wins by 10x to 1000x where uni has only sample-then-evaluate
+// bdpt wins by 10x to 2000x where uni has only sample-then-evaluate
 // strategies for a chain of glossy events (a glossy base under a smooth or
 // glossy coat, or a glossy coat over a nearly index-matched inner interface,
 // as in the car paint example): there uni's samples are heavy-tailed. The
