@@ -75,8 +75,8 @@ void run_eval(const EvalArgs& a) {
         std::puts(estimate_json(e, opt.method).dump().c_str());
         return;
     }
-    fmt::print("f       = {}\nstderr  = {}\nsamples = {}  method = {}  time = {:.3f} s\n", format_spectrum(e.mean),
-               format_spectrum(e.stderr_), e.samples, method_name(opt.method), e.seconds);
+    fmt::print("f       = {}\nstderr  = {}\nsamples = {}  method = {}{}  time = {:.3f} s\n", format_spectrum(e.mean),
+               format_spectrum(e.stderr_), e.samples, method_name(opt.method), method ? "" : " (auto)", e.seconds);
 }
 }  // namespace
 

@@ -115,6 +115,10 @@ TEST(Cli, HumanReadableOutputIsNotJson) {
     ASSERT_EQ(o.status, 0);
     EXPECT_NE(o.out.find("f"), std::string::npos);
     EXPECT_FALSE(json::accept(o.out));
+    EXPECT_NE(o.out.find("(auto)"), std::string::npos) << "an automatic choice says so";
+    const Output explicit_uni = capture("eval '" + example("plastic.json") + "' --wi 10 --wo 20 --samples 100 --method uni");
+    ASSERT_EQ(explicit_uni.status, 0);
+    EXPECT_EQ(explicit_uni.out.find("(auto)"), std::string::npos);
 }
 
 TEST(Cli, BadArgumentsFailWithoutStdout) {
