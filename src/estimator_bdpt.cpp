@@ -151,7 +151,7 @@ void trace_subpath(const Stack& stack, const Vec3& w_start, TransportMode mode, 
 }
 
 namespace {
-// The body of try_connect, inlined into the estimator's O(n_i n_o) loop.
+// The body of connect(), inlined into the estimator's O(n_i n_o) loop.
 [[gnu::always_inline]] inline bool connect_pair(const Stack& stack, const Subpath& A, int s, const Subpath& B, int t,
                                                 int u, Connection& c, bool skip_black) {
     // c is only written once the pair passes the geometric checks: most pairs
@@ -202,14 +202,9 @@ namespace {
 }
 }  // namespace
 
-bool try_connect(const Stack& stack, const Subpath& A, int s, const Subpath& B, int t, int u, Connection& c,
-                 bool skip_black) {
-    return connect_pair(stack, A, s, B, t, u, c, skip_black);
-}
-
 Connection connect(const Stack& stack, const Subpath& A, int s, const Subpath& B, int t, int u, bool skip_black) {
     Connection c;
-    try_connect(stack, A, s, B, t, u, c, skip_black);
+    connect_pair(stack, A, s, B, t, u, c, skip_black);
     return c;
 }
 
@@ -348,10 +343,7 @@ Spectrum estimate(const Stack& stack, const Vec3& wi, const Vec3& wo, Rng& rng, 
                 f += c.value * w;
                 ++contributed;
             }
-    if (diag) {
-        diag->connection_pairs += 2 * std::uint64_t(na) * std::uint64_t(nb);
-        diag->connections += contributed;
-    }
+    if (diag) diag->connections += contributed;
     if (!f.is_finite()) {
         if (diag) ++diag->invalid;
         return Spectrum(0.0);

@@ -33,6 +33,10 @@ std::optional<Vec3> half_vector(const Vec3& wo, const Vec3& wi, double etap) {
     if (dot(wm, wi) * wi.z < 0 || dot(wm, wo) * wo.z < 0) return std::nullopt;
     return wm;
 }
+
+// Density of a mirror-reflected direction under visible-normal sampling from
+// w, D_visible(w, m) / (4 |w.m|) = G1(w) D(m) / (4 |w.z|), from D(m) and Lambda(w).
+double reflection_pdf(double D, double lambda_w, double w_z) { return D / ((1.0 + lambda_w) * 4.0 * std::abs(w_z)); }
 }  // namespace
 
 // ---------------------------------------------------------------- dielectric
@@ -52,15 +56,12 @@ InterfaceEval DielectricInterface::evaluate(const Vec3& wo, const Vec3& wi, Tran
     const double D = distrib_.D(*wm);
     const double lambda_o = distrib_.Lambda(wo), lambda_i = distrib_.Lambda(wi);
     const double G = distrib_.G_from_lambdas(lambda_o, lambda_i);
-    // Visible-normal densities seen from each end (G1 = 1 / (1 + Lambda)).
-    const double dvis_o = D * std::abs(cos_o) / ((1.0 + lambda_o) * std::abs(wo.z));
-    const double dvis_i = D * std::abs(cos_i) / ((1.0 + lambda_i) * std::abs(wi.z));
     const Lobes lobe = reflect ? Lobes::Reflection : Lobes::Transmission;
     const auto c = choose(F, lobes), rc = choose(F, rev_lobes);
     if (reflect) {
         e.f = Spectrum(D * G * F / std::abs(4.0 * wi.z * wo.z));
-        if (has(lobes, lobe) && !c.none()) e.pdf_fwd = dvis_o / (4.0 * std::abs(cos_o)) * c.p_reflect();
-        if (has(rev_lobes, lobe) && !rc.none()) e.pdf_rev = dvis_i / (4.0 * std::abs(cos_i)) * rc.p_reflect();
+        if (has(lobes, lobe) && !c.none()) e.pdf_fwd = reflection_pdf(D, lambda_o, wo.z) * c.p_reflect();
+        if (has(rev_lobes, lobe) && !rc.none()) e.pdf_rev = reflection_pdf(D, lambda_i, wi.z) * rc.p_reflect();
         return e;
     }
     const double denom = sqr(cos_i + cos_o / etap);
@@ -68,6 +69,9 @@ InterfaceEval DielectricInterface::evaluate(const Vec3& wo, const Vec3& wi, Tran
     // Radiance is compressed into the denser side: f carries (eta_o/eta_i)^2.
     if (mode == TransportMode::Radiance) ft /= sqr(etap);
     e.f = Spectrum(ft);
+    // Visible-normal densities seen from each end (G1 = 1 / (1 + Lambda)).
+    const double dvis_o = D * std::abs(cos_o) / ((1.0 + lambda_o) * std::abs(wo.z));
+    const double dvis_i = D * std::abs(cos_i) / ((1.0 + lambda_i) * std::abs(wi.z));
     if (has(lobes, lobe) && !c.none()) e.pdf_fwd = dvis_o * std::abs(cos_i) / denom * (1.0 - c.p_reflect());
     if (has(rev_lobes, lobe) && !rc.none())
         e.pdf_rev = dvis_i * std::abs(cos_o) / sqr(cos_o + cos_i * etap) * (1.0 - rc.p_reflect());
@@ -116,7 +120,7 @@ std::optional<InterfaceSample> DielectricInterface::sample(const Vec3& wo, doubl
     if (uc < c.p_reflect()) {
         const Vec3 wi = reflect(wo, wm);
         if (!same_side(wo, wi)) return std::nullopt;
-        const double pdf = dvis / (4.0 * std::abs(cos_om)) * c.p_reflect();
+        const double pdf = reflection_pdf(D, lambda_o, wo.z) * c.p_reflect();
         const Spectrum f(D * distrib_.G_from_lambdas(lambda_o, distrib_.Lambda(wi)) * F / std::abs(4.0 * wi.z * wo.z));
         return InterfaceSample{wi, f, pdf, false};
     }
@@ -135,18 +139,16 @@ std::optional<InterfaceSample> DielectricInterface::sample(const Vec3& wo, doubl
 
 Spectrum ConductorInterface::fresnel(double cos_i) const { return fresnel_conductor(cos_i, eta_, k_); }
 
-Spectrum ConductorInterface::f(const Vec3& wo, const Vec3& wi, TransportMode) const {
-    if (delta() || wo.z <= 0 || wi.z <= 0) return Spectrum(0.0);
-    const auto wm = half_vector(wo, wi, 1.0);
-    if (!wm) return Spectrum(0.0);
-    return fresnel(dot(wo, *wm)) * (distrib_.D(*wm) * distrib_.G(wo, wi) / (4.0 * wi.z * wo.z));
+Spectrum ConductorInterface::f(const Vec3& wo, const Vec3& wi, TransportMode mode) const {
+    return evaluate(wo, wi, mode, Lobes::All, Lobes::All).f;
 }
 
 double ConductorInterface::pdf(const Vec3& wo, const Vec3& wi, Lobes lobes) const {
+    // Not through evaluate(): the density alone needs no Fresnel term.
     if (delta() || !has(lobes, Lobes::Reflection) || wo.z <= 0 || wi.z <= 0) return 0;
     const auto wm = half_vector(wo, wi, 1.0);
     if (!wm) return 0;
-    return distrib_.D_visible(wo, *wm) / (4.0 * std::abs(dot(wo, *wm)));
+    return reflection_pdf(distrib_.D(*wm), distrib_.Lambda(wo), wo.z);
 }
 
 InterfaceEval ConductorInterface::evaluate(const Vec3& wo, const Vec3& wi, TransportMode, Lobes lobes,
@@ -159,9 +161,8 @@ InterfaceEval ConductorInterface::evaluate(const Vec3& wo, const Vec3& wi, Trans
     const double D = distrib_.D(*wm);
     const double lambda_o = distrib_.Lambda(wo), lambda_i = distrib_.Lambda(wi);
     e.f = fresnel(dot(wo, *wm)) * (D * distrib_.G_from_lambdas(lambda_o, lambda_i) / (4.0 * wi.z * wo.z));
-    // Visible-normal density over the reflected direction: G1 D / (4 |w.z|).
-    if (has(lobes, Lobes::Reflection)) e.pdf_fwd = D / ((1.0 + lambda_o) * 4.0 * wo.z);
-    if (has(rev_lobes, Lobes::Reflection)) e.pdf_rev = D / ((1.0 + lambda_i) * 4.0 * wi.z);
+    if (has(lobes, Lobes::Reflection)) e.pdf_fwd = reflection_pdf(D, lambda_o, wo.z);
+    if (has(rev_lobes, Lobes::Reflection)) e.pdf_rev = reflection_pdf(D, lambda_i, wi.z);
     return e;
 }
 
@@ -177,7 +178,7 @@ std::optional<InterfaceSample> ConductorInterface::sample(const Vec3& wo, double
     if (wi.z <= 0) return std::nullopt;
     const double cos_om = dot(wo, wm);
     const double D = distrib_.D(wm), lambda_o = distrib_.Lambda(wo);
-    const double pdf = D / ((1.0 + lambda_o) * 4.0 * wo.z);  // visible-normal density / (4 |wo.m|)
+    const double pdf = reflection_pdf(D, lambda_o, wo.z);
     const Spectrum f = fresnel(cos_om) * (D * distrib_.G_from_lambdas(lambda_o, distrib_.Lambda(wi)) / (4.0 * wi.z * wo.z));
     return InterfaceSample{wi, f, pdf, false};
 }

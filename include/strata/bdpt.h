@@ -72,11 +72,6 @@ struct Connection {
 /// before its densities are computed (the estimator's fast path).
 Connection connect(const Stack& stack, const Subpath& A, int s, const Subpath& B, int t, int u,
                    bool skip_black = false);
-/// connect() into a caller-kept `out`; returns whether the connection is
-/// valid, and `out` is meaningful only then (a pair failing the geometric
-/// checks, as most do, leaves it untouched).
-bool try_connect(const Stack& stack, const Subpath& A, int s, const Subpath& B, int t, int u, Connection& out,
-                 bool skip_black = false);
 
 /// What a connection at X_m needs of the subpath's running sum M_{m-2}
 /// (docs/bdpt-weights.md): the strategies with their junction inside X sum,

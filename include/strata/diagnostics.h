@@ -11,8 +11,7 @@ struct Diagnostics {
     std::uint64_t depth_limited = 0;  ///< walks stopped by the optional max depth (bias)
     std::uint64_t safety_capped = 0;  ///< walks stopped by the hard safety cap (bias)
     std::uint64_t invalid = 0;        ///< samples discarded as non-finite (should stay 0)
-    std::uint64_t connection_pairs = 0;  ///< bidirectional connections tried (2 n_i n_o per sample)
-    std::uint64_t connections = 0;       ///< of those, the ones that contributed (evaluated and weighted)
+    std::uint64_t connections = 0;    ///< bidirectional connections that contributed (evaluated and weighted)
 
     Diagnostics& operator+=(const Diagnostics& o) {
         walks += o.walks;
@@ -20,7 +19,6 @@ struct Diagnostics {
         depth_limited += o.depth_limited;
         safety_capped += o.safety_capped;
         invalid += o.invalid;
-        connection_pairs += o.connection_pairs;
         connections += o.connections;
         return *this;
     }
