@@ -136,9 +136,10 @@ AlbedoEstimate estimate_albedo(const Stack& stack, const Vec3& wi, const RunOpti
     const auto t0 = std::chrono::steady_clock::now();
     auto results = run_chunks(opt, [&](Rng& rng, ChunkResult& r) {
         const auto s = scatter_walk(stack, wi, TransportMode::Importance, rng, opt.walk, &r.diag);
-        const bool up = s && s->w.z > 0, down = s && s->w.z < 0;
-        r.a.add(up ? s->weight : Spectrum(0.0));
-        r.b.add(down ? s->weight : Spectrum(0.0));
+        // R is what returns to the side the light came from, whichever side that is.
+        const bool back = s && s->w.z * wi.z > 0, through = s && s->w.z * wi.z < 0;
+        r.a.add(back ? s->weight : Spectrum(0.0));
+        r.b.add(through ? s->weight : Spectrum(0.0));
     });
     Moments mr, mt;
     Diagnostics diag;

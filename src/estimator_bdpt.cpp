@@ -12,8 +12,6 @@ namespace strata::bdpt {
 
 namespace {
 
-bool outer(const Stack& stack, int i) { return i == 0 || i == stack.num_interfaces() - 1; }
-
 // Slab a direction d leaves vertex v into, and the slab it arrives at v from.
 int depart_slab(const Stack& stack, const Vertex& v, const Vec3& d) {
     return v.medium() ? v.slab : slab_toward(stack, v.iface, d);
@@ -91,62 +89,38 @@ void fill_reverse_pdfs(const Stack& stack, Subpath& path) {
     }
 }
 
+namespace {
+// Records the shared walk's vertices as a subpath.
+struct SubpathRecorder {
+    Subpath& path;
+    void at_vertex(const WalkVertex& w) {
+        Vertex v;
+        v.beta = w.beta;
+        v.z = w.z;
+        v.iface = w.iface;
+        v.slab = w.slab;
+        v.lobes = w.lobes;
+        v.delta = w.delta;
+        v.w_in = w.w_in;
+        v.pdf_fwd_depth = w.pdf_depth;
+        path.push_back(v);
+    }
+    void scattered(const WalkVertex&, const WalkScatter& s) {
+        Vertex& v = path.back();
+        v.w_out = s.w_out;
+        v.f_out = s.f;
+        v.pdf_fwd_dir = s.pdf;
+        v.has_out = true;
+    }
+};
+}  // namespace
+
 void trace_subpath(const Stack& stack, const Vec3& w_start, TransportMode mode, Rng& rng, const WalkOptions& opt,
                    Subpath& path, Diagnostics* diag, std::uint32_t subpath_cap) {
     path.clear();
-    const int entrance = w_start.z > 0 ? 0 : stack.num_interfaces() - 1;
-    Vertex v;
-    v.iface = entrance;
-    v.z = stack.depth(entrance);
-    v.w_in = -w_start;
-    v.lobes = Lobes::Transmission;  // its reflection is the direct term
-    v.delta = stack.interface(entrance).delta();
-    if (diag) ++diag->walks;
-    SpectralPath spectral = SpectralPath::start(stack, rng);  // one hero channel per subpath
-    const std::uint32_t cap = std::min(opt.safety_cap, subpath_cap);
-    for (std::uint32_t depth = 0;; ++depth) {
-        // Sample the direction leaving v.
-        Spectrum beta = v.beta;
-        if (v.medium()) {
-            const HenyeyGreenstein& ph = stack.slab(v.slab).phase;
-            const double u1 = rng.next(), u2 = rng.next();
-            v.w_out = ph.sample(v.w_in, u1, u2);
-            v.pdf_fwd_dir = ph.pdf(v.w_in, v.w_out);
-            v.f_out = Spectrum(v.pdf_fwd_dir);  // phase value = its density
-            v.has_out = true;
-        } else {
-            const double uc = rng.next(), u1 = rng.next(), u2 = rng.next();
-            const auto s = stack.interface(v.iface).sample(-v.w_in, uc, u1, u2, mode, v.lobes);
-            if (s && s->pdf > 0 && s->wi.z != 0) {
-                v.w_out = s->wi;
-                v.f_out = s->f;
-                v.pdf_fwd_dir = s->pdf;
-                v.has_out = true;
-                beta *= s->f * (std::abs(s->wi.z) / s->pdf);
-            }
-        }
-        path.push_back(v);
-        if (diag) ++diag->vertices;
-        if (!v.has_out || beta.is_black()) break;
-        if (!walk_continues(beta, depth, cap, opt, rng, diag)) break;
-        const int slab = depart_slab(stack, v, v.w_out);
-        if (slab < 0) break;
-        const Flight fl = sample_flight(stack, slab, v.z, v.w_out, rng, spectral);
-        if (fl.kind == Flight::Kind::Lost) break;
-        Vertex nv;
-        nv.beta = beta * fl.weight;
-        nv.z = fl.z;
-        nv.w_in = v.w_out;
-        nv.pdf_fwd_depth = fl.pdf;
-        if (fl.kind == Flight::Kind::Interface) {
-            nv.iface = fl.interface;
-            nv.lobes = outer(stack, fl.interface) ? Lobes::Reflection : Lobes::All;
-            nv.delta = stack.interface(fl.interface).delta();
-        } else {
-            nv.slab = fl.slab;
-        }
-        v = nv;
-    }
+    SubpathRecorder rec{path};
+    random_walk(stack, w_start, mode, WalkPurpose::Estimate, rng, opt, std::min(opt.safety_cap, subpath_cap), diag,
+                rec);
     fill_reverse_pdfs(stack, path);
 }
 

@@ -78,6 +78,16 @@ InterfaceEval DielectricInterface::evaluate(const Vec3& wo, const Vec3& wi, Tran
     return e;
 }
 
+SpecularLobes DielectricInterface::specular(double cos_wo, TransportMode mode) const {
+    if (index_matched()) return {Spectrum(0.0), Spectrum(1.0)};
+    const double eta = cos_wo > 0 ? eta_below_ / eta_above_ : eta_above_ / eta_below_;
+    const double F = fresnel_dielectric(std::abs(cos_wo), eta);
+    double t = 1.0 - F;
+    // Radiance is compressed into the denser side: the transmitted coefficient carries 1 / eta^2.
+    if (mode == TransportMode::Radiance) t /= sqr(eta);
+    return {Spectrum(F), Spectrum(t)};
+}
+
 Spectrum DielectricInterface::f(const Vec3& wo, const Vec3& wi, TransportMode mode) const {
     return evaluate(wo, wi, mode, Lobes::All, Lobes::All).f;
 }
@@ -95,19 +105,18 @@ std::optional<InterfaceSample> DielectricInterface::sample(const Vec3& wo, doubl
         return InterfaceSample{-wo, Spectrum(1.0 / std::abs(wo.z)), 1.0, true};
     }
     if (distrib_.smooth()) {
-        const double F = fresnel_dielectric(std::abs(wo.z), eta);
+        const SpecularLobes lobe = specular(wo.z, mode);
+        const double F = lobe.R[0];
         const auto c = choose(F, lobes);
         if (c.none()) return std::nullopt;
         if (uc < c.p_reflect()) {
             const Vec3 wi(-wo.x, -wo.y, wo.z);
-            return InterfaceSample{wi, Spectrum(F / std::abs(wi.z)), c.p_reflect(), true};
+            return InterfaceSample{wi, lobe.R / std::abs(wi.z), c.p_reflect(), true};
         }
         const Vec3 n(0, 0, wo.z > 0 ? 1.0 : -1.0);
         const auto wi = refract(wo, n, eta);
         if (!wi || wi->z == 0) return std::nullopt;
-        double ft = (1.0 - F) / std::abs(wi->z);
-        if (mode == TransportMode::Radiance) ft /= sqr(eta);
-        return InterfaceSample{*wi, Spectrum(ft), 1.0 - c.p_reflect(), true};
+        return InterfaceSample{*wi, lobe.T / std::abs(wi->z), 1.0 - c.p_reflect(), true};
     }
     const Vec3 wm = distrib_.sample_visible(wo, u1, u2);
     const double cos_om = dot(wo, wm);
@@ -166,12 +175,17 @@ InterfaceEval ConductorInterface::evaluate(const Vec3& wo, const Vec3& wi, Trans
     return e;
 }
 
+SpecularLobes ConductorInterface::specular(double cos_wo, TransportMode) const {
+    if (!(cos_wo > 0)) return {};
+    return {fresnel(cos_wo), Spectrum(0.0)};
+}
+
 std::optional<InterfaceSample> ConductorInterface::sample(const Vec3& wo, double, double u1, double u2,
-                                                          TransportMode, Lobes lobes) const {
+                                                          TransportMode mode, Lobes lobes) const {
     if (!has(lobes, Lobes::Reflection) || wo.z <= 0) return std::nullopt;
     if (distrib_.smooth()) {
         const Vec3 wi(-wo.x, -wo.y, wo.z);
-        return InterfaceSample{wi, fresnel(wo.z) / wi.z, 1.0, true};
+        return InterfaceSample{wi, specular(wo.z, mode).R / wi.z, 1.0, true};
     }
     const Vec3 wm = distrib_.sample_visible(wo, u1, u2);
     const Vec3 wi = reflect(wo, wm);

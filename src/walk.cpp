@@ -20,11 +20,13 @@ Spectrum segment_transmittance(const Slab& s, double seg, double mu) {
 
 // The spectral-MIS probability of crossing a segment, and the density of
 // scattering at its end (per unit depth): averages over the channels.
+// A non-scattering slab is crossed with probability 1 (its transmittance is a
+// weight, not a density) and holds no vertex.
 double pass_probability(const Slab& s, double seg, double mu) {
-    return s.clear() ? 1.0 : segment_transmittance(s, seg, mu).average();
+    return s.scatters() ? segment_transmittance(s, seg, mu).average() : 1.0;
 }
 double scatter_density(const Slab& s, double seg, double mu) {
-    return (s.sigma_t * segment_transmittance(s, seg, mu)).average() / mu;
+    return s.scatters() ? (s.sigma_t * segment_transmittance(s, seg, mu)).average() / mu : 0.0;
 }
 
 // Next slab along d after crossing interface i (interior index-matched only).
@@ -61,7 +63,7 @@ Flight sample_flight(const Stack& stack, int slab, double z, const Vec3& d, Rng&
         const int b = boundary_interface(slab, d);
         const double zb = stack.depth(b);
         const double seg = std::abs(z - zb);
-        if (!s.clear()) {
+        if (s.scatters()) {
             const double sig = s.sigma_t[path.hero];
             const double u = rng.next();
             const double t = sig > 0 ? -std::log1p(-u) * mu / sig : kInf;
@@ -81,6 +83,10 @@ Flight sample_flight(const Stack& stack, int slab, double z, const Vec3& d, Rng&
         } else if (seg == kInf) {
             fl.kind = Flight::Kind::Lost;
             return fl;
+        } else if (!s.clear()) {
+            // Absorbing only: the transmittance is applied, not sampled.
+            fl.weight *= segment_transmittance(s, seg, mu);
+            if (fl.weight.is_black()) { fl.kind = Flight::Kind::Lost; return fl; }
         }
         z = zb;
         if (crosses_freely(stack, b)) { slab = next_slab(slab, d); continue; }

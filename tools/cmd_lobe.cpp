@@ -71,7 +71,9 @@ void run_lobe(const LobeArgs& a) {
                         if (!lobe_pixel_direction(d.resolution, px, py, h, wo)) continue;
                         const std::size_t i = std::size_t(py) * std::size_t(d.resolution) + std::size_t(px);
                         const Spectrum& c = d.rgb[h][i];
-                        out << fmt::format("{},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", h ? "T" : "R",
+                        // R: the hemisphere of the light's side (h 0 is +z).
+                        const bool reflect = (h == 0) == (s.wi.z > 0);
+                        out << fmt::format("{},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", reflect ? "R" : "T",
                                            px, py, std::acos(std::clamp(wo.z, -1.0, 1.0)) * 180 / kPi,
                                            std::atan2(wo.y, wo.x) * 180 / kPi, d.value[h][i], d.stderr_[h][i], c[0],
                                            c[1], c[2 % kChannels]);

@@ -30,10 +30,11 @@ struct SliceArgs {
 
 // Outgoing direction at signed angle t (degrees) in the plane of azimuth phi:
 // t > 0 lies on the far side from wi (the mirror direction is t = theta_i).
-Vec3 slice_direction(double t_deg, double phi_deg, bool transmission) {
+// Reflection is wi's side of the surface, transmission the other.
+Vec3 slice_direction(double t_deg, double phi_deg, bool transmission, bool wi_above) {
     const double t = t_deg * kPi / 180, phi = (phi_deg + 180) * kPi / 180;
     const double s = std::sin(t), c = std::cos(t);
-    return {s * std::cos(phi), s * std::sin(phi), transmission ? -c : c};
+    return {s * std::cos(phi), s * std::sin(phi), transmission == wi_above ? -c : c};
 }
 
 std::string shell_quote(const std::string& s) {
@@ -77,10 +78,10 @@ void run_slice(const SliceArgs& a) {
         opt.method = m;
         for (int side = 0; side < 2; ++side) {
             const bool trans = side == 1;
-            const bool zero_side = trans && !stack.transmissive() && wi_dir.z > 0;
+            const bool zero_side = trans && !stack.transmissive();
             for (int i = 0; i < n; ++i, ++done) {
                 const double t = std::min(90.0, -90.0 + i * a.step);
-                const Vec3 wo = slice_direction(t, phi, trans);
+                const Vec3 wo = slice_direction(t, phi, trans, wi_dir.z > 0);
                 Spectrum v(0.0), e(0.0);
                 if (!zero_side && std::abs(t) < 90) {
                     opt.seed = a.seed + std::uint64_t(done) * 0x9e3779b97f4a7c15ULL;

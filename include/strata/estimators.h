@@ -111,8 +111,9 @@ Estimate estimate_eval(const Stack& stack, const Vec3& wi, const Vec3& wo, const
 struct AlbedoEstimate {
     Estimate R, T;  ///< reflected and transmitted fractions, delta parts included
 };
-/// Fractions of light arriving from wi (pointing toward the light) that leave
-/// the top (R) and the bottom (T).
+/// Fractions of light arriving from wi (pointing toward the light) that
+/// return to wi's side (R, reflected) and that cross to the other side (T,
+/// transmitted), for light from above (wi.z > 0) or from below alike.
 AlbedoEstimate estimate_albedo(const Stack& stack, const Vec3& wi, const RunOptions& opt);
 
 }  // namespace strata

@@ -36,6 +36,14 @@ struct InterfaceSample {
     bool delta = false;
 };
 
+/// The two lobes of a delta interface for light arriving along -wo: the
+/// reflection and transmission coefficients f |cos| (Fresnel weights, the
+/// transmission with its eta^2 factor in Radiance mode). Delta sample()s carry
+/// these values, and the walk's specular chains (specular_chain.h) sum them.
+struct SpecularLobes {
+    Spectrum R{0.0}, T{0.0};
+};
+
 /// f(wo, wi) with the densities of sampling that pair both ways, from one
 /// evaluation (what connections need: the walk's MIS weights use the
 /// reverse density, the bidirectional weights both).
@@ -64,6 +72,8 @@ public:
     InterfaceEval evaluate(const Vec3& wo, const Vec3& wi, TransportMode mode, Lobes lobes, Lobes rev_lobes) const;
     std::optional<InterfaceSample> sample(const Vec3& wo, double uc, double u1, double u2,
                                           TransportMode mode, Lobes lobes = Lobes::All) const;
+    /// Delta interfaces only (smooth or index-matched); cos_wo = wo.z.
+    SpecularLobes specular(double cos_wo, TransportMode mode) const;
 
 private:
     double eta_for(const Vec3& wo) const { return wo.z > 0 ? eta_below_ / eta_above_ : eta_above_ / eta_below_; }
@@ -87,6 +97,8 @@ public:
     InterfaceEval evaluate(const Vec3& wo, const Vec3& wi, TransportMode mode, Lobes lobes, Lobes rev_lobes) const;
     std::optional<InterfaceSample> sample(const Vec3& wo, double uc, double u1, double u2,
                                           TransportMode mode, Lobes lobes = Lobes::All) const;
+    /// Smooth conductors only: the mirror's Fresnel reflectance (lit from above).
+    SpecularLobes specular(double cos_wo, TransportMode mode) const;
 
 private:
     Spectrum eta_, k_;
@@ -107,6 +119,8 @@ public:
     InterfaceEval evaluate(const Vec3& wo, const Vec3& wi, TransportMode mode, Lobes lobes, Lobes rev_lobes) const;
     std::optional<InterfaceSample> sample(const Vec3& wo, double uc, double u1, double u2,
                                           TransportMode mode, Lobes lobes = Lobes::All) const;
+    /// Never a delta: no specular lobes.
+    SpecularLobes specular(double, TransportMode) const { return {}; }
 
 private:
     Spectrum reflectance_;
@@ -139,6 +153,10 @@ public:
     std::optional<InterfaceSample> sample(const Vec3& wo, double uc, double u1, double u2,
                                           TransportMode mode, Lobes lobes = Lobes::All) const {
         return std::visit([&](const auto& i) { return i.sample(wo, uc, u1, u2, mode, lobes); }, v_);
+    }
+    /// The delta lobes' coefficients (zero for a non-delta interface).
+    SpecularLobes specular(double cos_wo, TransportMode mode) const {
+        return std::visit([&](const auto& i) { return i.specular(cos_wo, mode); }, v_);
     }
     const Variant& variant() const { return v_; }
 

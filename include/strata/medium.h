@@ -38,6 +38,10 @@ struct Slab {
     HenyeyGreenstein phase{0.0};
 
     bool clear() const { return sigma_t.is_black(); }
+    /// Light can scatter in the slab. A non-scattering slab (clear, or albedo
+    /// 0: absorbing only) holds no vertex: walks cross it with its
+    /// transmittance as a weight, never sampling an absorption that would end them.
+    bool scatters() const { return !clear() && !albedo.is_black(); }
     bool infinite() const { return thickness == std::numeric_limits<double>::infinity(); }
 };
 

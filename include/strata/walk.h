@@ -76,13 +76,16 @@ inline SegmentTransport segment_transport(const Stack& stack, int slab_a, double
                                           const Vec3& d, bool a_medium, bool b_medium) {
     if (slab_a != slab_b || !stack.slab(slab_a).sigma_t.is_grey())
         return segment_transport_general(stack, slab_a, z_a, slab_b, z_b, d, a_medium, b_medium);
-    const double sigma = stack.slab(slab_a).sigma_t[0];
+    const Slab& s = stack.slab(slab_a);
+    const double sigma = s.sigma_t[0];
     const double sigma_mu = sigma / std::abs(d.z);
     const double tr = sigma > 0 ? std::exp(-sigma_mu * std::abs(z_a - z_b)) : 1.0;
+    // A non-scattering slab is crossed with probability 1 (flight_pdf).
+    const double pass = s.scatters() ? tr : 1.0;
     SegmentTransport st;
     st.tr = Spectrum(tr);
-    st.pdf_ab = b_medium ? sigma_mu * tr : tr;
-    st.pdf_ba = a_medium ? sigma_mu * tr : tr;
+    st.pdf_ab = b_medium ? sigma_mu * tr : pass;
+    st.pdf_ba = a_medium ? sigma_mu * tr : pass;
     return st;
 }
 
@@ -97,6 +100,49 @@ inline int slab_toward(const Stack& stack, int i, const Vec3& d) {
 /// MIS. Asks the sampler itself, so it can never disagree with it.
 double delta_lobe_probability(const Interface& I, const Vec3& wo, const Vec3& wi, Lobes lobes);
 
+/// What a walk samples. There is one walk (random_walk below) under every
+/// estimator and the sampler; only these lobe rules differ:
+///  * Estimate: the entrance transmits and the outer interfaces reflect from
+///    inside, so the walk never leaves the stack. Light leaving toward the
+///    query counts through the estimator's connections (and the entrance's
+///    own reflection through its direct term); light leaving elsewhere is lost.
+///  * Sample: every lobe everywhere; the walk ends by leaving the stack (a
+///    sampled direction) or by dying.
+enum class WalkPurpose : std::uint8_t { Estimate, Sample };
+
+/// A vertex of a walk, as the walk reaches it.
+struct WalkVertex {
+    Spectrum beta{1.0};        ///< throughput on arrival, before this vertex scatters
+    double z = 0;              ///< depth
+    int iface = -1;            ///< interface index, or -1 for a medium vertex
+    int slab = -1;             ///< slab of a medium vertex
+    Vec3 w_in;                 ///< propagation direction of arrival (-w_start at the entrance)
+    Lobes lobes = Lobes::All;  ///< lobes sampled here
+    bool delta = false;        ///< a delta interface: it scatters only into discrete directions
+    double pdf_depth = 1;      ///< density (medium) or probability (interface) of the flight to it; 1 at the entrance
+    bool medium() const { return iface < 0; }
+};
+
+/// The direction a vertex sampled.
+struct WalkScatter {
+    Vec3 w_out;            ///< propagation direction
+    Spectrum f{0.0};       ///< interface f (for a delta lobe its coefficient over |cos|), or the phase function
+    double pdf = 0;        ///< its density (for a delta lobe, the lobe's probability)
+    bool delta = false;    ///< a delta lobe
+    Spectrum beta{0.0};    ///< throughput after the vertex: beta f |cos| / pdf (beta for a phase sample)
+    int slab = -1;         ///< slab w_out enters, -1 when it leaves the stack
+};
+
+/// The walk: from the entrance of w_start (the direction it arrives from,
+/// pointing away from the surface) through flights and vertices until it
+/// dies, leaves or reaches `cap` vertices. The visitor sees every vertex
+/// before it scatters (at_vertex: what connections start from) and every
+/// sampled direction (scattered). A template, so the per-vertex calls are
+/// static: no virtual dispatch in the walk.
+template <class Visitor>
+void random_walk(const Stack& stack, const Vec3& w_start, TransportMode mode, WalkPurpose purpose, Rng& rng,
+                 const WalkOptions& opt, std::uint32_t cap, Diagnostics* diag, Visitor& visitor);
+
 /// Russian roulette on the throughput; returns false when the walk dies.
 bool russian_roulette(Spectrum& beta, int depth, Rng& rng);
 
@@ -105,5 +151,67 @@ bool russian_roulette(Spectrum& beta, int depth, Rng& rng);
 /// and Russian roulette, in that order. Every walk ends through here.
 bool walk_continues(Spectrum& beta, std::uint32_t depth, std::uint32_t cap, const WalkOptions& opt, Rng& rng,
                     Diagnostics* diag);
+
+// ------------------------------------------------------------------ the walk
+
+template <class Visitor>
+void random_walk(const Stack& stack, const Vec3& w_start, TransportMode mode, WalkPurpose purpose, Rng& rng,
+                 const WalkOptions& opt, std::uint32_t cap, Diagnostics* diag, Visitor& visitor) {
+    const int n = stack.num_interfaces();
+    const bool estimate = purpose == WalkPurpose::Estimate;
+    if (diag) ++diag->walks;
+    SpectralPath spectral = SpectralPath::start(stack, rng);
+    WalkVertex v;
+    v.iface = w_start.z > 0 ? 0 : n - 1;
+    v.z = stack.depth(v.iface);
+    v.w_in = -w_start;
+    v.lobes = estimate ? Lobes::Transmission : Lobes::All;
+    v.delta = stack.interface(v.iface).delta();
+    for (std::uint32_t depth = 0;; ++depth) {
+        if (diag) ++diag->vertices;
+        visitor.at_vertex(v);
+        WalkScatter s;
+        if (v.medium()) {
+            const HenyeyGreenstein& phase = stack.slab(v.slab).phase;
+            const double u1 = rng.next(), u2 = rng.next();
+            s.w_out = phase.sample(v.w_in, u1, u2);
+            s.pdf = phase.pdf(v.w_in, s.w_out);
+            s.f = Spectrum(s.pdf);  // the phase function is its own density
+            s.beta = v.beta;
+            s.slab = v.slab;
+        } else {
+            const double uc = rng.next(), u1 = rng.next(), u2 = rng.next();
+            const auto is = stack.interface(v.iface).sample(-v.w_in, uc, u1, u2, mode, v.lobes);
+            if (!is || !(is->pdf > 0) || is->wi.z == 0) return;
+            s.w_out = is->wi;
+            s.f = is->f;
+            s.pdf = is->pdf;
+            s.delta = is->delta;
+            s.beta = v.beta * is->f * (std::abs(is->wi.z) / is->pdf);
+            s.slab = slab_toward(stack, v.iface, is->wi);
+        }
+        visitor.scattered(v, s);
+        if (s.slab < 0 || s.beta.is_black()) return;
+        Spectrum beta = s.beta;
+        if (!walk_continues(beta, depth, cap, opt, rng, diag)) return;
+        const Flight fl = sample_flight(stack, s.slab, v.z, s.w_out, rng, spectral);
+        if (fl.kind == Flight::Kind::Lost) return;
+        v.beta = beta * fl.weight;
+        v.z = fl.z;
+        v.w_in = s.w_out;
+        v.pdf_depth = fl.pdf;
+        if (fl.kind == Flight::Kind::Interface) {
+            v.iface = fl.interface;
+            v.slab = -1;
+            v.lobes = (estimate && (fl.interface == 0 || fl.interface == n - 1)) ? Lobes::Reflection : Lobes::All;
+            v.delta = stack.interface(fl.interface).delta();
+        } else {
+            v.iface = -1;
+            v.slab = fl.slab;
+            v.lobes = Lobes::All;
+            v.delta = false;
+        }
+    }
+}
 
 }  // namespace strata

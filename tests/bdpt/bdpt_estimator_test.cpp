@@ -5,8 +5,9 @@
 #include <cmath>
 
 #include "random_stacks.h"
+#include "reference/diffuse_fresnel.h"
+#include "reference/microfacet_reference.h"
 #include "strata/constants.h"
-#include "strata/fresnel.h"
 #include "support/stats.h"
 
 namespace strata {
@@ -161,8 +162,10 @@ TEST(BdptEstimator, PlasticClosedForm) {
     const Stack st(d);
     for (double ti : {0.0, 40.0, 75.0}) {
         const Vec3 wi = direction_from_degrees(ti, 0), wo = direction_from_degrees(55, 200);
-        const double Fi = fresnel_dielectric(wi.z, eta), Fo = fresnel_dielectric(wo.z, eta);
-        const double Fint = fresnel_diffuse_reflectance(1.0 / eta);
+        // Reference Fresnel terms, not the library's own.
+        const double Fi = ref::fresnel_dielectric_exact(wi.z, 1.0, eta);
+        const double Fo = ref::fresnel_dielectric_exact(wo.z, 1.0, eta);
+        const double Fint = ref::diffuse_fresnel_reflectance(eta, 1.0);
         const double expected = rho * (1 - Fi) * (1 - Fo) / (kPi * eta * eta * (1 - rho * Fint));
         RunOptions o = test::fixed_run(1 << 15, 17);
         o.method = Method::Bdpt;

@@ -168,11 +168,12 @@ TEST(Energy, OneRoughInterfaceAlbedoIsTheIntegralOfItsBsdf) {
                     return Spectrum(ref::dielectric_bsdf(c.s, c.top, c.bottom, wi, wo) * ref::kPi);
                 });
             };
-            const auto up = hemisphere(+1, 11), down = hemisphere(-1, 12);
+            // R returns to the light's side, T crosses to the other.
+            const double side = wi.z > 0 ? 1.0 : -1.0;
+            const auto back = hemisphere(side, 11), through = hemisphere(-side, 12);
             const AlbedoEstimate a = test::run_albedo(stack, wi, 1 << 18, 13);
-            const bool from_top = wi.z > 0;
-            EXPECT_TRUE(test::agree(a.R, up)) << c.distribution << " theta " << theta << (from_top ? " (R)" : " (T)");
-            EXPECT_TRUE(test::agree(a.T, down)) << c.distribution << " theta " << theta << (from_top ? " (T)" : " (R)");
+            EXPECT_TRUE(test::agree(a.R, back)) << c.distribution << " theta " << theta << " (R)";
+            EXPECT_TRUE(test::agree(a.T, through)) << c.distribution << " theta " << theta << " (T)";
             EXPECT_TRUE(test::at_most(test::Measured(a.R.mean + a.T.mean, a.R.stderr_ + a.T.stderr_), Spectrum(1.0)));
         }
     }

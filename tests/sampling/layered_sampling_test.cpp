@@ -7,8 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "reference/microfacet_reference.h"
 #include "strata/bsdf.h"
-#include "strata/fresnel.h"
 #include "strata/material_io.h"
 #include "strata/mis.h"
 #include "strata/sampling.h"
@@ -203,7 +203,7 @@ TEST(Delta, SmoothCoatPutsTheFresnelFractionIntoTheDeltaLobe) {
     const LayeredBSDF bsdf(example("plastic"), quick_options());
     for (double theta : {0.0, 45.0, 75.0, 88.0}) {
         const Vec3 wo = direction_from_degrees(theta, 0);
-        const double F = fresnel_dielectric(wo.z, 1.5);
+        const double F = ref::fresnel_dielectric_exact(wo.z, 1.0, 1.5);  // the reference, not the library's
         Rng rng(21, std::uint64_t(theta));
         const int n = 200000;
         int delta = 0;

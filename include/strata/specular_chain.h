@@ -1,0 +1,66 @@
+// Deterministic transport through the delta part of a stack: smooth
+// reflections and refractions, index-matched crossings and unscattered
+// crossings of slabs.
+//
+// All interfaces are parallel, so the horizontal momentum eta * d.xy of a
+// direction (the Snell invariant) is the same in every slab: a delta event
+// or an unscattered flight changes only the sign of d.z and the weight. Light
+// injected at an outer interface, heading inward, therefore spreads over the
+// states (slab, heading) of the slabs it can reach through delta interfaces,
+// and the weight of each state sums every internal reflection. It is a
+// geometric series per slab, solved exactly by the adding method in one sweep
+// each way (docs/unidirectional.md, "Specular chains"). The unidirectional
+// estimator uses it to connect a scattering vertex to the exit through any
+// chain of smooth, index-matched and non-scattering layers.
+#pragma once
+
+#include <vector>
+
+#include "strata/stack.h"
+
+namespace strata {
+
+class SpecularChain {
+public:
+    /// Light of unit weight enters the slab inside the top (source_top) or
+    /// bottom outer interface, heading inward with horizontal momentum
+    /// (mx, my) = eta * d.xy, and is transported in `mode`. With
+    /// `source_reflects`, light coming back to the source interface is
+    /// reflected by its delta lobe (a smooth or index-matched source);
+    /// otherwise it stops there (a rough source is not part of the chain).
+    /// Light stops at every non-delta interface and never comes back from a
+    /// semi-infinite slab. Reuses its storage: no allocation once grown.
+    void solve(const Stack& stack, bool source_top, double mx, double my, TransportMode mode, bool source_reflects);
+
+    /// True when the light reaches `slab` (through delta interfaces only, and
+    /// with a real direction there).
+    bool reaches(int slab) const { return position(slab) < int(entries_.size()); }
+    /// The light's propagation direction in a reached slab, heading away from
+    /// the source (or back toward it, after a reflection).
+    Vec3 direction(const Stack& stack, int slab, bool away) const;
+    /// Total weight of the light at depth z of `slab` heading away from the
+    /// source (or toward it): every delta path from the source to that state,
+    /// with the slabs' transmittance along it. Zero where it does not reach.
+    Spectrum weight(const Stack& stack, int slab, double z, bool away) const;
+
+private:
+    struct Entry {
+        double mu = 0;           ///< |cos| in the slab
+        Spectrum tau{0.0};       ///< transmittance across the slab at mu
+        Spectrum near_R{0.0};    ///< reflection back away, of light heading toward the source at the near interface
+        Spectrum near_T{0.0};    ///< transmission toward the source there
+        Spectrum far_R{0.0};     ///< reflection back, of light heading away at the far interface
+        Spectrum far_T{0.0};     ///< transmission away from the source there
+        Spectrum Rb{0.0};        ///< reflectance of everything beyond, seen from the slab's far side
+        Spectrum A{0.0};         ///< weight heading away, at the near (source-side) boundary
+        Spectrum B{0.0};         ///< weight heading toward the source, at the far boundary
+    };
+    int position(int slab) const { return source_top_ ? slab : num_slabs_ - 1 - slab; }
+
+    bool source_top_ = true;
+    int num_slabs_ = 0;
+    double mx_ = 0, my_ = 0;
+    std::vector<Entry> entries_;  ///< by position from the source, only the reached slabs
+};
+
+}  // namespace strata
