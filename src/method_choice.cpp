@@ -69,7 +69,45 @@ Estimate pilot(const Stack& stack, const Vec3& wi, const Vec3& wo, Method m, std
     return o.samples == kProbeSamples ? probe : estimate_eval(stack, wi, wo, o);
 }
 
+// Means further apart than this many combined standard errors disagree: one
+// estimator misses paths the other reaches (5 rather than 4 sigma: the
+// pilots are short and there are up to 12 comparisons per material).
+constexpr double kDisagreementSigmas = 5.0;
+constexpr double kMaxLogRatio = 50.0;
+
 }  // namespace
+
+PilotComparison compare_pilots(const Estimate& u, const Estimate& b) {
+    PilotComparison r;
+    // Every contribution is non-negative, so an estimator that cannot reach
+    // some paths comes out low: a zero, or a deficit beyond noise, loses.
+    bool u_short = false, b_short = false;
+    for (std::size_t c = 0; c < Spectrum::size(); ++c) {
+        const double mu = u.mean[c], mb = b.mean[c];
+        const double sigma = std::sqrt(u.stderr_[c] * u.stderr_[c] + b.stderr_[c] * b.stderr_[c]);
+        const double floor = 1e-12 * std::max(std::abs(mu), std::abs(mb));
+        const bool apart = std::abs(mu - mb) > kDisagreementSigmas * sigma + floor;
+        if (!(mu > 0) && mb > 0) u_short = true;
+        if (!(mb > 0) && mu > 0) b_short = true;
+        if (apart) {
+            r.disagree = true;
+            (mu < mb ? u_short : b_short) = true;
+        }
+    }
+    if (u_short != b_short) {
+        r.log_gain = u_short ? kMaxLogRatio : -kMaxLogRatio;
+        return r;
+    }
+    if (u_short) return r;  // short both ways (channels disagree): no preference, uni by the margin
+    const double cost_u = relative_variance(u) * work_per_sample(u, Method::Uni);
+    const double cost_b = relative_variance(b) * work_per_sample(b, Method::Bdpt);
+    // An estimator without variance here (a single interface: both are
+    // exact) wins outright; ties go to uni, the cheaper one per sample.
+    if (cost_u == 0) r.log_gain = -kMaxLogRatio;
+    else if (cost_b == 0) r.log_gain = kMaxLogRatio;
+    else r.log_gain = std::clamp(std::log(cost_u / cost_b), -kMaxLogRatio, kMaxLogRatio);
+    return r;
+}
 
 MethodChoice choose_method(const Stack& stack, double min_gain) {
     MethodChoice choice;
@@ -85,16 +123,12 @@ MethodChoice choose_method(const Stack& stack, double min_gain) {
         ++seed;
         const Estimate u = pilot(stack, wi, wo, Method::Uni, kUniPilotSamples, seed);
         const Estimate b = pilot(stack, wi, wo, Method::Bdpt, kBdptPilotSamples, seed);
+        choice.diag += u.diag;
+        choice.diag += b.diag;
         if (u.mean.is_black() && b.mean.is_black()) continue;
-        const double cost_u = relative_variance(u) * work_per_sample(u, Method::Uni);
-        const double cost_b = relative_variance(b) * work_per_sample(b, Method::Bdpt);
-        // An estimator without variance here (a single interface: both are
-        // exact) wins outright; ties go to uni, the cheaper one per sample.
-        double log_ratio;
-        if (cost_u == 0) log_ratio = -50;
-        else if (cost_b == 0) log_ratio = 50;
-        else log_ratio = std::clamp(std::log(cost_u / cost_b), -50.0, 50.0);
-        log_sum += log_ratio;
+        const PilotComparison cmp = compare_pilots(u, b);
+        if (cmp.disagree) ++choice.diag.disagreements;
+        log_sum += cmp.log_gain;
         ++choice.pairs;
     }
     if (choice.pairs == 0) return choice;  // f is zero (all-delta stacks): nothing to choose

@@ -68,7 +68,16 @@ std::optional<Method> method_option(const std::string& name) {
 }
 
 Method resolve_method(const std::optional<Method>& choice, const Stack& stack, double min_gain) {
-    return choice ? *choice : choose_method(stack, min_gain).method;
+    if (choice) return *choice;
+    const MethodChoice c = choose_method(stack, min_gain);
+    if (c.diag.disagreements)
+        std::fprintf(stderr,
+                     "strata: warning: uni and bdpt disagree beyond noise on this material (%llu of %d pilot "
+                     "direction pairs): one of them misses paths, which is a bug; using %s (the choice never "
+                     "falls on the one that comes out short)\n",
+                     static_cast<unsigned long long>(c.diag.disagreements), c.pairs,
+                     std::string(method_name(c.method)).c_str());
+    return c.method;
 }
 
 nlohmann::json to_json(const Spectrum& s) {

@@ -12,6 +12,7 @@ struct Diagnostics {
     std::uint64_t safety_capped = 0;  ///< walks stopped by the hard safety cap (bias)
     std::uint64_t invalid = 0;        ///< samples discarded as non-finite (should stay 0)
     std::uint64_t connections = 0;    ///< bidirectional connections that contributed (evaluated and weighted)
+    std::uint64_t disagreements = 0;  ///< choose_method pilot pairs where uni and bdpt disagreed beyond noise (a bug)
 
     Diagnostics& operator+=(const Diagnostics& o) {
         walks += o.walks;
@@ -20,6 +21,7 @@ struct Diagnostics {
         safety_capped += o.safety_capped;
         invalid += o.invalid;
         connections += o.connections;
+        disagreements += o.disagreements;
         return *this;
     }
 };

@@ -55,15 +55,22 @@ Spectrum eval_sample(Method method, const Stack& stack, const Vec3& wi, const Ve
 /// efficient: near ties go to uni, the cheaper per sample (a renderer, whose
 /// eval is one of several sources of noise, should ask for more). Costs
 /// ~0.1 s of CPU.
+///
+/// The choice cannot fall on a wrong answer: an estimator whose pilot mean is
+/// zero where the other's is not, or lower beyond noise (5 combined standard
+/// errors), cannot win a pair. Such a disagreement is a bug in one of them;
+/// it is counted in diag.disagreements, and the CLI warns.
 struct MethodChoice {
     Method method = Method::Uni;
     /// Geometric mean over the pilot pairs of efficiency(bdpt) / efficiency(uni).
     double bdpt_over_uni = 0;
     int pairs = 0;  ///< pilot pairs where f is not zero
+    Diagnostics diag;  ///< the pilots' counters, and the pairs where they disagreed
 };
 inline constexpr double kEvalMinGain = 1.5;    ///< eval, lobe, slice
 inline constexpr double kRenderMinGain = 4.0;  ///< the preview renderer's BSDF
 MethodChoice choose_method(const Stack& stack, double min_gain = kEvalMinGain);
+
 
 /// A walk that scatters through the stack until it leaves it.
 struct ScatteredDirection {
@@ -92,6 +99,15 @@ struct Estimate {
     double seconds = 0;
     Diagnostics diag;
 };
+
+/// choose_method's rule for one pilot pair: log of the efficiency gain of
+/// bdpt over uni (clamped to +-50, which a zero or short estimator gets
+/// against it), and whether the two means disagree beyond noise.
+struct PilotComparison {
+    double log_gain = 0;
+    bool disagree = false;
+};
+PilotComparison compare_pilots(const Estimate& uni, const Estimate& bdpt);
 
 /// Progress callback: fraction done in [0, 1]. Called from one thread.
 using ProgressFn = void (*)(double fraction, void* user);

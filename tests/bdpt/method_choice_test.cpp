@@ -75,5 +75,64 @@ TEST(MethodChoice, ZeroValuedStacksKeepUni) {
     EXPECT_EQ(c.pairs, 0);
 }
 
+// The decision rule on synthetic pilots: a zero mean has zero relative
+// variance, and must still never win against an estimator that sees light.
+Estimate pilot(double mean, double stderr_, std::uint64_t vertices, std::uint64_t connections = 0) {
+    Estimate e;
+    e.mean = Spectrum(mean);
+    e.stderr_ = Spectrum(stderr_);
+    e.samples = 1000;
+    e.diag.vertices = vertices;
+    e.diag.connections = connections;
+    return e;
+}
+
+TEST(MethodChoice, AZeroOrShortEstimatorNeverWins) {
+    // The report that started it: uni 0 +- 0, bdpt 0.187 +- 0.0004 on two smooth coats over a diffuse base.
+    PilotComparison c = compare_pilots(pilot(0, 0, 5000), pilot(0.187, 0.0004, 20000, 100000));
+    EXPECT_TRUE(c.disagree);
+    EXPECT_GT(c.log_gain, 10.0);
+    // The other way round.
+    c = compare_pilots(pilot(0.187, 0.0004, 5000), pilot(0, 0, 20000, 100000));
+    EXPECT_TRUE(c.disagree);
+    EXPECT_LT(c.log_gain, -10.0);
+    // Both see light but one comes out short beyond noise (half the paths missed).
+    c = compare_pilots(pilot(0.05, 0.0001, 5000), pilot(0.10, 0.002, 20000, 100000));
+    EXPECT_TRUE(c.disagree);
+    EXPECT_GT(c.log_gain, 10.0);
+    // A zero without enough noise to call it a disagreement still cannot win.
+    c = compare_pilots(pilot(0, 0, 5000), pilot(0.001, 0.0005, 20000, 100000));
+    EXPECT_FALSE(c.disagree);
+    EXPECT_GT(c.log_gain, 10.0);
+}
+
+TEST(MethodChoice, AgreeingPilotsAreComparedByEfficiency) {
+    // Equal means within noise: the lower relative variance x cost wins.
+    PilotComparison c = compare_pilots(pilot(0.2, 0.001, 5000), pilot(0.2015, 0.004, 20000, 100000));
+    EXPECT_FALSE(c.disagree);
+    EXPECT_LT(c.log_gain, 0.0);  // uni: 16x less variance, cheaper
+    c = compare_pilots(pilot(0.2, 0.02, 5000), pilot(0.2005, 0.0005, 20000, 100000));
+    EXPECT_FALSE(c.disagree);
+    EXPECT_GT(c.log_gain, 0.0);  // bdpt: 1600x less variance
+}
+
+// Stacks whose light leaves through chains of delta layers (the class uni
+// once missed): the pilots must agree.
+TEST(MethodChoice, NoDisagreementOnSmoothChains) {
+    for (const char* json : {
+             R"({"layers": [{"type": "dielectric", "roughness": 0}, {"type": "medium", "ior": 1.5, "thickness": 0.5},
+                 {"type": "dielectric", "roughness": 0}, {"type": "medium", "ior": 1.6, "thickness": 0.5},
+                 {"type": "diffuse", "reflectance": 0.8}]})",
+             R"({"layers": [{"type": "dielectric", "roughness": 0.3},
+                 {"type": "medium", "ior": 1.5, "thickness": 0.5, "sigma_t": 1, "albedo": 0},
+                 {"type": "dielectric", "roughness": 0}, {"type": "medium", "ior": 1.3, "thickness": 0.5},
+                 {"type": "dielectric", "roughness": 0}]})",
+         }) {
+        const MethodChoice c = choose_method(from_json(json));
+        EXPECT_GT(c.pairs, 0) << json;
+        EXPECT_EQ(c.diag.disagreements, 0u) << json;
+    }
+}
+
 }  // namespace
 }  // namespace strata

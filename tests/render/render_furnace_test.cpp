@@ -14,9 +14,10 @@ namespace {
 using preview::Environment;
 using preview::SceneKind;
 
-void expect_furnace(const std::string& json, int spp) {
+void expect_furnace(const std::string& json, int spp, Method method = Method::Uni) {
     const MaterialTemplate m = material_from(json);
     auto s = small_settings(SceneKind::Probe, 32, spp);
+    s.method = method;
     const auto r = preview::render(m, Environment::uniform(Spectrum(1.0)), s);
     // Regions: 3 rings by radius x 4 quadrants, over fully covered pixels.
     Accumulator region[12], all;
@@ -57,6 +58,37 @@ TEST(RenderFurnace, NonAbsorbingTranslucentShell) {
         {"type": "dielectric", "roughness": 0},
         {"type": "medium", "ior": 1.3, "thickness": 0.3, "sigma_t": 3, "albedo": 1, "g": 0.3},
         {"type": "dielectric", "roughness": 0}]})", 8);
+}
+
+// Two and three smooth coats over a white base: light leaves through a chain
+// of delta interfaces, which the estimators must connect through (a uni that
+// could not rendered the two-coat stack to 0.83).
+TEST(RenderFurnace, TwoSmoothCoatsOverWhiteLambertianWithEveryMethod) {
+    const char* json = R"({"layers": [
+        {"type": "dielectric", "roughness": 0},
+        {"type": "medium", "ior": 1.5, "thickness": 0.5},
+        {"type": "dielectric", "roughness": 0},
+        {"type": "medium", "ior": 1.6, "thickness": 0.5},
+        {"type": "diffuse", "reflectance": 1}]})";
+    for (Method m : {Method::Uni, Method::Bdpt}) {
+        SCOPED_TRACE(std::string(method_name(m)));
+        expect_furnace(json, 16, m);
+    }
+}
+
+TEST(RenderFurnace, ThreeSmoothCoatsWithAScatteringSlabWithEveryMethod) {
+    const char* json = R"({"layers": [
+        {"type": "dielectric", "roughness": 0},
+        {"type": "medium", "ior": 1.4, "thickness": 0.3},
+        {"type": "dielectric", "roughness": 0},
+        {"type": "medium", "ior": 1.8, "thickness": 0.4, "sigma_t": 1, "albedo": 1, "g": 0.5},
+        {"type": "dielectric", "roughness": 0},
+        {"type": "medium", "ior": 1.3, "thickness": 0.2},
+        {"type": "diffuse", "reflectance": 1}]})";
+    for (Method m : {Method::Uni, Method::Bdpt}) {
+        SCOPED_TRACE(std::string(method_name(m)));
+        expect_furnace(json, 16, m);
+    }
 }
 
 }  // namespace
