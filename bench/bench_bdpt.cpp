@@ -8,7 +8,7 @@
 //    on the three stacks and on two where bdpt is the one that wins.
 #include <benchmark/benchmark.h>
 
-#include <chrono>
+#include <ctime>
 #include <limits>
 #include <string>
 
@@ -76,6 +76,19 @@ StackDesc glossy_base() {
     d.slabs = {medium(1.5, 1.0, 0.0, 1.0, 0.0)};
     return d;
 }
+// The reference coated conductor ("M3", pbrt-v4's coatedconductor
+// shape): a GGX alpha 0.2 coat of IOR 1.5, an absorbing-only slab of optical
+// depth 0.1 (albedo 0), a GGX alpha 0.2 copper-like conductor.
+StackDesc coated_conductor_m3() {
+    StackDesc d;
+    InterfaceDesc metal = rough(0.2);
+    metal.kind = InterfaceDesc::Kind::Conductor;
+    metal.eta = Spectrum({0.2, 0.92, 1.1});
+    metal.k = Spectrum({3.9, 2.45, 2.14});
+    d.interfaces = {rough(0.2), metal};
+    d.slabs = {medium(1.5, 0.1, 1.0, 0.0, 0.0)};
+    return d;
+}
 // Thin transmissive sheet.
 StackDesc thin_sheet() {
     StackDesc d;
@@ -108,7 +121,8 @@ void efficiency(benchmark::State& state, const StackDesc& desc, Method m, const 
     Rng rng(11);
     double n = 0;
     Spectrum mean(0.0), m2(0.0);
-    const auto t0 = std::chrono::steady_clock::now();
+    // CPU time of this thread: the shared VM's other load does not count.
+    const std::clock_t t0 = std::clock();
     for (auto _ : state) {
         const Spectrum x = eval_sample(m, stack, wi, wo, rng);
         n += 1;
@@ -116,7 +130,7 @@ void efficiency(benchmark::State& state, const StackDesc& desc, Method m, const 
         mean += delta / n;
         m2 += delta * (x - mean);
     }
-    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double secs = double(std::clock() - t0) / CLOCKS_PER_SEC;
     double rel = 0;
     for (std::size_t c = 0; c < Spectrum::size(); ++c) rel += m2[c] / (n - 1) / (mean[c] * mean[c]);
     rel /= double(Spectrum::size());
@@ -128,6 +142,7 @@ void efficiency(benchmark::State& state, const StackDesc& desc, Method m, const 
 const Vec3 kWi = direction_from_degrees(30, 0), kWo = direction_from_degrees(45, 180);
 void BM_Eff_ThickBright(benchmark::State& s, Method m) { efficiency(s, thick_bright(), m, kWi, kWo); }
 void BM_Eff_CoatedConductor(benchmark::State& s, Method m) { efficiency(s, coated_conductor(), m, kWi, kWo); }
+void BM_Eff_CoatedConductorM3(benchmark::State& s, Method m) { efficiency(s, coated_conductor_m3(), m, kWi, kWo); }
 void BM_Eff_ThinSheet(benchmark::State& s, Method m) {
     efficiency(s, thin_sheet(), m, kWi, direction_from_degrees(150, 30));
 }
@@ -142,6 +157,8 @@ BENCHMARK_CAPTURE(BM_Eff_ThickBright, uni, Method::Uni)->Iterations(400000);
 BENCHMARK_CAPTURE(BM_Eff_ThickBright, bdpt, Method::Bdpt)->Iterations(40000);
 BENCHMARK_CAPTURE(BM_Eff_CoatedConductor, uni, Method::Uni)->Iterations(400000);
 BENCHMARK_CAPTURE(BM_Eff_CoatedConductor, bdpt, Method::Bdpt)->Iterations(100000);
+BENCHMARK_CAPTURE(BM_Eff_CoatedConductorM3, uni, Method::Uni)->Iterations(400000);
+BENCHMARK_CAPTURE(BM_Eff_CoatedConductorM3, bdpt, Method::Bdpt)->Iterations(100000);
 BENCHMARK_CAPTURE(BM_Eff_ThinSheet, uni, Method::Uni)->Iterations(400000);
 BENCHMARK_CAPTURE(BM_Eff_ThinSheet, bdpt, Method::Bdpt)->Iterations(100000);
 BENCHMARK_CAPTURE(BM_Eff_GlossyBase, uni, Method::Uni)->Iterations(400000);

@@ -83,6 +83,7 @@ private:
     // NEE from v into `slab`, heading toward the exit or away from it.
     void connect(const WalkVertex& v, int slab, bool toward_exit) {
         // The walk heading toward the exit meets the exit's light heading away from it.
+        if (!SpecularChain::may_carry(stack_, exit_top_, slab, toward_exit)) return;
         const Spectrum C = nee_.weight(stack_, slab, v.z, toward_exit);
         if (C.is_black()) return;
         const Vec3 d = -nee_.direction(stack_, slab, toward_exit);
@@ -111,14 +112,17 @@ private:
     // of its momentum, evaluating the exit toward w_target.
     void exit_hit(const WalkVertex& v, const WalkScatter& s) {
         const Vec3& d = s.w_out;
+        const bool toward_exit = (d.z > 0) == exit_top_;
+        if (!SpecularChain::may_carry(stack_, exit_top_, s.slab, toward_exit)) return;
         const double eta = stack_.slab(s.slab).ior;
         hit_.solve(stack_, exit_top_, -eta * d.x, -eta * d.y, adjoint(mode_), false);
-        const bool toward_exit = (d.z > 0) == exit_top_;
-        const Spectrum C = hit_.weight(stack_, s.slab, v.z, toward_exit);
-        if (C.is_black()) return;
+        if (!hit_.reaches(s.slab)) return;
+        // The exit first: most directions cannot leave it (total internal reflection).
         const Vec3 de = -hit_.direction(stack_, exit_slab_, true);  // arriving at the exit
         const InterfaceEval e = exit_.evaluate(-de, w_target_, mode_, Lobes::All, Lobes::Transmission);
         if (e.f.is_black()) return;
+        const Spectrum C = hit_.weight(stack_, s.slab, v.z, toward_exit);
+        if (C.is_black()) return;
         // The exit samples -de per solid angle there; per solid angle at the
         // vertex that is times d(omega_e)/d(omega) = eta^2 |d.z| / (eta_e^2 |de.z|).
         const double pdf_exit = e.pdf_rev * sqr(eta) * std::abs(d.z) / (sqr(eta_exit_) * std::abs(de.z));

@@ -16,49 +16,49 @@ Spectrum one_minus(const Spectrum& r, const Spectrum& g) {
 }
 }  // namespace
 
-void SpecularChain::solve(const Stack& stack, bool source_top, double mx, double my, TransportMode mode,
-                          bool source_reflects) {
-    source_top_ = source_top;
-    num_slabs_ = stack.num_slabs();
-    mx_ = mx;
-    my_ = my;
-    entries_.clear();
-    const int m = num_slabs_, n = stack.num_interfaces();
-    const double q2 = mx * mx + my * my;
-    // Outward sweep: the slabs reached through delta interfaces, with their
-    // interfaces' coefficients. wo.z of light heading away from the source,
-    // arriving at a far interface, is +mu for a top source.
-    for (int p = 0; p < m; ++p) {
+void SpecularChain::solve_general(const Stack& stack, TransportMode mode, bool source_reflects) {
+    const bool source_top = source_top_;
+    const int run = stack.delta_run(source_top), m = num_slabs_;
+    if (run == 0) return;
+    if (int(entries_.size()) < run) entries_.resize(std::size_t(run));
+    const double q2 = mx_ * mx_ + my_ * my_;
+    const bool closed = stack.delta_run_closed(source_top);
+    // Outward sweep: the slabs of the run that have a real direction, with
+    // their interfaces' coefficients. wo.z of light heading away from the
+    // source, arriving at a far interface, is +mu for a top source.
+    for (int p = 0; p < run; ++p) {
         const int k = source_top ? p : m - 1 - p;
         const Slab& S = stack.slab(k);
         const double sin2 = q2 / (S.ior * S.ior);
-        if (!(sin2 < 1.0)) break;  // no real direction here: total internal reflection before it
-        Entry e;
+        if (!(sin2 < 1.0)) break;  // no real direction here: totally reflected before it
+        Entry& e = entries_[std::size_t(p)];
         e.mu = std::sqrt(1.0 - sin2);
         const double c_away = source_top ? e.mu : -e.mu;
-        const int near = source_top ? k : k + 1, far = source_top ? k + 1 : k;
+        e.near_R = e.near_T = e.far_R = e.far_T = e.tau = Spectrum(0.0);
         if (p > 0 || source_reflects) {
-            const SpecularLobes l = stack.interface(near).specular(-c_away, mode);
+            const SpecularLobes l = stack.interface(source_top ? k : k + 1).specular(-c_away, mode);
             e.near_R = l.R;
             e.near_T = l.T;
         }
-        if (S.infinite()) {  // nothing comes back from a semi-infinite slab
-            entries_.push_back(e);
-            break;
-        }
-        e.tau = stack.transmittance(k, stack.depth(k), k, stack.depth(k + 1), e.mu);
-        const Interface& F = stack.interface(far);
-        if (F.delta()) {
-            const SpecularLobes l = F.specular(c_away, mode);
+        const bool last = p + 1 == run;
+        if (!S.infinite() && (!last || closed)) {  // nothing comes back from a semi-infinite slab
+            const SpecularLobes l = stack.interface(source_top ? k + 1 : k).specular(c_away, mode);
             e.far_R = l.R;
             e.far_T = l.T;
         }
-        entries_.push_back(e);
-        if (!F.delta() || far == 0 || far == n - 1) break;  // the chain ends at a scattering or outer interface
+        ++count_;
     }
-    if (entries_.empty()) return;
+    if (count_ == 0) return;
+    // The transmittance across a slab matters where light comes back through
+    // it or goes on beyond it.
+    const int P = count_;
+    for (int p = 0; p < P; ++p) {
+        Entry& e = entries_[std::size_t(p)];
+        const int k = source_top ? p : m - 1 - p;
+        if (!stack.slab(k).infinite() && (p + 1 < P || !e.far_R.is_black()))
+            e.tau = stack.transmittance(k, stack.depth(k), k, stack.depth(k + 1), e.mu);
+    }
     // Inward sweep: Rb, the reflectance of everything beyond each slab.
-    const int P = int(entries_.size());
     entries_[std::size_t(P - 1)].Rb = entries_[std::size_t(P - 1)].far_R;
     for (int p = P - 2; p >= 0; --p) {
         Entry& e = entries_[std::size_t(p)];
@@ -77,24 +77,6 @@ void SpecularChain::solve(const Stack& stack, bool source_top, double mx, double
             b.A = e.far_T * e.tau * e.A / one_minus(b.near_R, b.tau * b.tau * b.Rb);
         }
     }
-}
-
-Vec3 SpecularChain::direction(const Stack& stack, int slab, bool away) const {
-    const Entry& e = entries_[std::size_t(position(slab))];
-    const double eta = stack.slab(slab).ior;
-    const bool down = away == source_top_;
-    return {mx_ / eta, my_ / eta, down ? -e.mu : e.mu};
-}
-
-Spectrum SpecularChain::weight(const Stack& stack, int slab, double z, bool away) const {
-    const int p = position(slab);
-    if (p < 0 || p >= int(entries_.size())) return Spectrum(0.0);
-    const Entry& e = entries_[std::size_t(p)];
-    const Spectrum& w = away ? e.A : e.B;
-    if (w.is_black()) return w;
-    // From the boundary the light enters the slab through, heading that way, to z.
-    const int from = (away == source_top_) ? slab : slab + 1;
-    return w * stack.transmittance(slab, stack.depth(from), slab, z, e.mu);
 }
 
 }  // namespace strata

@@ -72,6 +72,25 @@ Stack::Stack(const StackDesc& desc) : desc_(desc) {
     const bool semi_infinite = m > 0 && slabs_.back().infinite();
     transmissive_ = !interfaces_.back().opaque() && !semi_infinite;
     for (const Slab& s : slabs_) chromatic_ = chromatic_ || !s.sigma_t.is_grey();
+    for (int side = 0; side < 2; ++side) {
+        const bool top = side == 0;
+        const int mm = int(m), nn = int(n);
+        int count = 0;
+        bool closed = false;
+        while (count < mm) {
+            const int k = top ? count : mm - 1 - count;
+            ++count;
+            if (slabs_[std::size_t(k)].infinite()) break;
+            const int far = top ? k + 1 : k;
+            const bool delta = interfaces_[std::size_t(far)].delta();
+            if (!delta || far == 0 || far == nn - 1) {
+                closed = delta;
+                break;
+            }
+        }
+        delta_run_[side] = count;
+        delta_run_closed_[side] = closed;
+    }
 }
 
 Spectrum Stack::optical_depth(int slab, double z) const {

@@ -14,6 +14,7 @@
 // chain of smooth, index-matched and non-scattering layers.
 #pragma once
 
+#include <cmath>
 #include <vector>
 
 #include "strata/stack.h"
@@ -30,18 +31,66 @@ public:
     /// otherwise it stops there (a rough source is not part of the chain).
     /// Light stops at every non-delta interface and never comes back from a
     /// semi-infinite slab. Reuses its storage: no allocation once grown.
-    void solve(const Stack& stack, bool source_top, double mx, double my, TransportMode mode, bool source_reflects);
+    void solve(const Stack& stack, bool source_top, double mx, double my, TransportMode mode, bool source_reflects) {
+        source_top_ = source_top;
+        num_slabs_ = stack.num_slabs();
+        mx_ = mx;
+        my_ = my;
+        count_ = 0;
+        // Inline, the common case: one slab, a scattering interface beyond it
+        // and nothing reflected back at the source. Light only crosses the slab.
+        if (stack.delta_run(source_top) == 1 && !stack.delta_run_closed(source_top) && !source_reflects) {
+            const double eta = stack.slab(source_top ? 0 : num_slabs_ - 1).ior;
+            const double sin2 = (mx * mx + my * my) / (eta * eta);
+            if (!(sin2 < 1.0)) return;
+            if (entries_.empty()) entries_.resize(1);
+            Entry& e = entries_[0];
+            e.mu = std::sqrt(1.0 - sin2);
+            e.A = Spectrum(1.0);
+            e.B = Spectrum(0.0);
+            count_ = 1;
+            return;
+        }
+        solve_general(stack, mode, source_reflects);
+    }
 
+    /// Whether light from that source can ever be found in `slab` heading
+    /// away (or back toward it), whatever its momentum: the slab lies in the
+    /// source's delta run, and light heading back needs a delta reflection
+    /// beyond it. A cheap test before solving.
+    static bool may_carry(const Stack& stack, bool source_top, int slab, bool away) {
+        const int run = stack.delta_run(source_top);
+        const int p = source_top ? slab : stack.num_slabs() - 1 - slab;
+        if (p < 0 || p >= run) return false;
+        return away || p + 1 < run || stack.delta_run_closed(source_top);
+    }
     /// True when the light reaches `slab` (through delta interfaces only, and
     /// with a real direction there).
-    bool reaches(int slab) const { return position(slab) < int(entries_.size()); }
+    bool reaches(int slab) const {
+        const int p = position(slab);
+        return p >= 0 && p < count_;
+    }
     /// The light's propagation direction in a reached slab, heading away from
     /// the source (or back toward it, after a reflection).
-    Vec3 direction(const Stack& stack, int slab, bool away) const;
+    Vec3 direction(const Stack& stack, int slab, bool away) const {
+        const Entry& e = entries_[std::size_t(position(slab))];
+        const double eta = stack.slab(slab).ior;
+        return {mx_ / eta, my_ / eta, away == source_top_ ? -e.mu : e.mu};
+    }
+    /// |cos| of the light's direction in a reached slab.
+    double cos(int slab) const { return entries_[std::size_t(position(slab))].mu; }
     /// Total weight of the light at depth z of `slab` heading away from the
     /// source (or toward it): every delta path from the source to that state,
     /// with the slabs' transmittance along it. Zero where it does not reach.
-    Spectrum weight(const Stack& stack, int slab, double z, bool away) const;
+    Spectrum weight(const Stack& stack, int slab, double z, bool away) const {
+        if (!reaches(slab)) return Spectrum(0.0);
+        const Entry& e = entries_[std::size_t(position(slab))];
+        const Spectrum& w = away ? e.A : e.B;
+        if (w.is_black()) return w;
+        // From the boundary the light enters the slab through, heading that way, to z.
+        const int from = (away == source_top_) ? slab : slab + 1;
+        return w * stack.transmittance(slab, stack.depth(from), slab, z, e.mu);
+    }
 
 private:
     struct Entry {
@@ -56,11 +105,13 @@ private:
         Spectrum B{0.0};         ///< weight heading toward the source, at the far boundary
     };
     int position(int slab) const { return source_top_ ? slab : num_slabs_ - 1 - slab; }
+    void solve_general(const Stack& stack, TransportMode mode, bool source_reflects);
 
     bool source_top_ = true;
     int num_slabs_ = 0;
     double mx_ = 0, my_ = 0;
-    std::vector<Entry> entries_;  ///< by position from the source, only the reached slabs
+    int count_ = 0;               ///< slabs reached, from the source
+    std::vector<Entry> entries_;  ///< by position from the source; the first count_ are valid
 };
 
 }  // namespace strata

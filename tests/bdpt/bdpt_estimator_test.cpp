@@ -186,11 +186,13 @@ TEST(BdptEstimator, SingleInterfacesAreTheirOwnBsdf) {
     rd.interfaces = {dielectric(0.3)};
     rd.bottom_ior = 1.5;
     const Stack R(rd);
-    const Interface& I = R.interface(0);
+    // The independent Walter et al. reference, not the library's own f (the
+    // two differ by round-off only, hence 1e-9 as in the interface closed forms).
+    const ref::RoughSurface surface{ref::Ndf::GGX, ref::Masking::HeightCorrelated, {0.3, 0.3}};
     for (const Vec3& w : {wo, direction_from_degrees(160, 190)}) {
-        const Spectrum expected = I.f(w, wi, TransportMode::Radiance);
+        const Spectrum expected(ref::dielectric_bsdf(surface, 1.0, 1.5, wi, w));
         EXPECT_GT(expected.max(), 0.0);
-        EXPECT_TRUE(test::close_relative(estimate_eval(R, wi, w, o).mean, expected, 1e-12));
+        EXPECT_TRUE(test::close_relative(estimate_eval(R, wi, w, o).mean, expected, 1e-9));
     }
 }
 
