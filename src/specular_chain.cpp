@@ -16,33 +16,31 @@ Spectrum one_minus(const Spectrum& r, const Spectrum& g) {
 }
 }  // namespace
 
-void SpecularChain::solve_general(const Stack& stack, TransportMode mode, bool source_reflects) {
-    const bool source_top = source_top_;
-    const int run = stack.delta_run(source_top), m = num_slabs_;
-    if (run == 0) return;
-    if (int(entries_.size()) < run) entries_.resize(std::size_t(run));
+void SpecularChain::solve_run(const Stack& stack, const Stack::DeltaRun& run, TransportMode mode,
+                              bool source_reflects) {
+    if (run.slabs == 0) return;
+    if (int(entries_.size()) < run.slabs) entries_.resize(std::size_t(run.slabs));
     const double q2 = mx_ * mx_ + my_ * my_;
-    const bool closed = stack.delta_run_closed(source_top);
     // Outward sweep: the slabs of the run that have a real direction, with
     // their interfaces' coefficients. wo.z of light heading away from the
-    // source, arriving at a far interface, is +mu for a top source.
-    for (int p = 0; p < run; ++p) {
-        const int k = source_top ? p : m - 1 - p;
+    // source, arriving at a far interface, is +mu for light heading down.
+    for (int p = 0; p < run.slabs; ++p) {
+        const int k = slab_at(p);
         const Slab& S = stack.slab(k);
         const double sin2 = q2 / (S.ior * S.ior);
         if (!(sin2 < 1.0)) break;  // no real direction here: totally reflected before it
         Entry& e = entries_[std::size_t(p)];
         e.mu = std::sqrt(1.0 - sin2);
-        const double c_away = source_top ? e.mu : -e.mu;
+        const double c_away = down_ ? e.mu : -e.mu;
         e.near_R = e.near_T = e.far_R = e.far_T = e.tau = Spectrum(0.0);
         if (p > 0 || source_reflects) {
-            const SpecularLobes l = stack.interface(source_top ? k : k + 1).specular(-c_away, mode);
+            const SpecularLobes l = stack.interface(down_ ? k : k + 1).specular(-c_away, mode);
             e.near_R = l.R;
             e.near_T = l.T;
         }
-        const bool last = p + 1 == run;
-        if (!S.infinite() && (!last || closed)) {  // nothing comes back from a semi-infinite slab
-            const SpecularLobes l = stack.interface(source_top ? k + 1 : k).specular(c_away, mode);
+        const bool last = p + 1 == run.slabs;
+        if (!S.infinite() && (!last || run.closed)) {  // nothing comes back from a semi-infinite slab
+            const SpecularLobes l = stack.interface(down_ ? k + 1 : k).specular(c_away, mode);
             e.far_R = l.R;
             e.far_T = l.T;
         }
@@ -54,7 +52,7 @@ void SpecularChain::solve_general(const Stack& stack, TransportMode mode, bool s
     const int P = count_;
     for (int p = 0; p < P; ++p) {
         Entry& e = entries_[std::size_t(p)];
-        const int k = source_top ? p : m - 1 - p;
+        const int k = slab_at(p);
         if (!stack.slab(k).infinite() && (p + 1 < P || !e.far_R.is_black()))
             e.tau = stack.transmittance(k, stack.depth(k), k, stack.depth(k + 1), e.mu);
     }

@@ -72,25 +72,27 @@ Stack::Stack(const StackDesc& desc) : desc_(desc) {
     const bool semi_infinite = m > 0 && slabs_.back().infinite();
     transmissive_ = !interfaces_.back().opaque() && !semi_infinite;
     for (const Slab& s : slabs_) chromatic_ = chromatic_ || !s.sigma_t.is_grey();
-    for (int side = 0; side < 2; ++side) {
-        const bool top = side == 0;
-        const int mm = int(m), nn = int(n);
-        int count = 0;
-        bool closed = false;
-        while (count < mm) {
-            const int k = top ? count : mm - 1 - count;
-            ++count;
-            if (slabs_[std::size_t(k)].infinite()) break;
-            const int far = top ? k + 1 : k;
-            const bool delta = interfaces_[std::size_t(far)].delta();
-            if (!delta || far == 0 || far == nn - 1) {
-                closed = delta;
-                break;
-            }
-        }
-        delta_run_[side] = count;
-        delta_run_closed_[side] = closed;
+    if (m > 0) {
+        delta_run_[0] = delta_run_from(0, true);
+        delta_run_[1] = delta_run_from(int(m) - 1, false);
     }
+}
+
+Stack::DeltaRun Stack::delta_run_from(int slab, bool down) const {
+    DeltaRun r;
+    const int m = num_slabs(), n = num_interfaces();
+    for (int k = slab; k >= 0 && k < m; k += down ? 1 : -1) {
+        ++r.slabs;
+        if (slabs_[std::size_t(k)].infinite()) return r;
+        const int far = down ? k + 1 : k;
+        const bool delta = interfaces_[std::size_t(far)].delta();
+        if (!delta || far == 0 || far == n - 1) {
+            r.closed = delta;
+            r.end = far;
+            return r;
+        }
+    }
+    return r;
 }
 
 Spectrum Stack::optical_depth(int slab, double z) const {

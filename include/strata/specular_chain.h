@@ -32,15 +32,13 @@ public:
     /// Light stops at every non-delta interface and never comes back from a
     /// semi-infinite slab. Reuses its storage: no allocation once grown.
     void solve(const Stack& stack, bool source_top, double mx, double my, TransportMode mode, bool source_reflects) {
-        source_top_ = source_top;
-        num_slabs_ = stack.num_slabs();
-        mx_ = mx;
-        my_ = my;
-        count_ = 0;
+        const int first = source_top ? 0 : stack.num_slabs() - 1;
+        start(first, source_top, mx, my);
+        const Stack::DeltaRun& run = stack.outer_delta_run(source_top);
         // Inline, the common case: one slab, a scattering interface beyond it
         // and nothing reflected back at the source. Light only crosses the slab.
-        if (stack.delta_run(source_top) == 1 && !stack.delta_run_closed(source_top) && !source_reflects) {
-            const double eta = stack.slab(source_top ? 0 : num_slabs_ - 1).ior;
+        if (run.slabs == 1 && !run.closed && !source_reflects) {
+            const double eta = stack.slab(first).ior;
             const double sin2 = (mx * mx + my * my) / (eta * eta);
             if (!(sin2 < 1.0)) return;
             if (entries_.empty()) entries_.resize(1);
@@ -51,18 +49,26 @@ public:
             count_ = 1;
             return;
         }
-        solve_general(stack, mode, source_reflects);
+        solve_run(stack, run, mode, source_reflects);
+    }
+    /// The same for light entering `slab` through the interface above it,
+    /// heading down (or through the one below it, heading up): a source
+    /// inside the stack.
+    void solve_from(const Stack& stack, int slab, bool down, double mx, double my, TransportMode mode,
+                    bool source_reflects) {
+        start(slab, down, mx, my);
+        solve_run(stack, stack.delta_run_from(slab, down), mode, source_reflects);
     }
 
-    /// Whether light from that source can ever be found in `slab` heading
+    /// Whether light from an outer source can ever be found in `slab` heading
     /// away (or back toward it), whatever its momentum: the slab lies in the
     /// source's delta run, and light heading back needs a delta reflection
     /// beyond it. A cheap test before solving.
     static bool may_carry(const Stack& stack, bool source_top, int slab, bool away) {
-        const int run = stack.delta_run(source_top);
+        const Stack::DeltaRun& run = stack.outer_delta_run(source_top);
         const int p = source_top ? slab : stack.num_slabs() - 1 - slab;
-        if (p < 0 || p >= run) return false;
-        return away || p + 1 < run || stack.delta_run_closed(source_top);
+        if (p < 0 || p >= run.slabs) return false;
+        return away || p + 1 < run.slabs || run.closed;
     }
     /// True when the light reaches `slab` (through delta interfaces only, and
     /// with a real direction there).
@@ -75,10 +81,8 @@ public:
     Vec3 direction(const Stack& stack, int slab, bool away) const {
         const Entry& e = entries_[std::size_t(position(slab))];
         const double eta = stack.slab(slab).ior;
-        return {mx_ / eta, my_ / eta, away == source_top_ ? -e.mu : e.mu};
+        return {mx_ / eta, my_ / eta, away == down_ ? -e.mu : e.mu};
     }
-    /// |cos| of the light's direction in a reached slab.
-    double cos(int slab) const { return entries_[std::size_t(position(slab))].mu; }
     /// Total weight of the light at depth z of `slab` heading away from the
     /// source (or toward it): every delta path from the source to that state,
     /// with the slabs' transmittance along it. Zero where it does not reach.
@@ -88,7 +92,7 @@ public:
         const Spectrum& w = away ? e.A : e.B;
         if (w.is_black()) return w;
         // From the boundary the light enters the slab through, heading that way, to z.
-        const int from = (away == source_top_) ? slab : slab + 1;
+        const int from = (away == down_) ? slab : slab + 1;
         return w * stack.transmittance(slab, stack.depth(from), slab, z, e.mu);
     }
 
@@ -104,11 +108,19 @@ private:
         Spectrum A{0.0};         ///< weight heading away, at the near (source-side) boundary
         Spectrum B{0.0};         ///< weight heading toward the source, at the far boundary
     };
-    int position(int slab) const { return source_top_ ? slab : num_slabs_ - 1 - slab; }
-    void solve_general(const Stack& stack, TransportMode mode, bool source_reflects);
+    void start(int first, bool down, double mx, double my) {
+        first_ = first;
+        down_ = down;
+        mx_ = mx;
+        my_ = my;
+        count_ = 0;
+    }
+    int position(int slab) const { return down_ ? slab - first_ : first_ - slab; }
+    int slab_at(int p) const { return down_ ? first_ + p : first_ - p; }
+    void solve_run(const Stack& stack, const Stack::DeltaRun& run, TransportMode mode, bool source_reflects);
 
-    bool source_top_ = true;
-    int num_slabs_ = 0;
+    int first_ = 0;               ///< the slab the light enters first
+    bool down_ = true;            ///< heading away from the source is heading down
     double mx_ = 0, my_ = 0;
     int count_ = 0;               ///< slabs reached, from the source
     std::vector<Entry> entries_;  ///< by position from the source; the first count_ are valid

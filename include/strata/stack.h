@@ -65,14 +65,22 @@ public:
     /// i, or -1 for an exterior.
     int slab_above(int i) const { return i - 1; }
     int slab_below(int i) const { return i < num_slabs() ? i : -1; }
-    /// The slabs light entering through the top (from_top) or bottom outer
-    /// interface can reach through delta interfaces alone, counted from that
-    /// side: up to the first non-delta interior interface or semi-infinite slab.
-    int delta_run(bool from_top) const { return delta_run_[from_top ? 0 : 1]; }
-    /// Whether the interface that ends that run is a delta one (a smooth outer
-    /// dielectric or conductor, or an index-matched outer interface): light
-    /// can come back from it specularly.
-    bool delta_run_closed(bool from_top) const { return delta_run_closed_[from_top ? 0 : 1]; }
+    /// The run of slabs light entering `slab` heading down (or up) can reach
+    /// through delta interfaces alone, `slab` included: it ends at the first
+    /// non-delta interface, an outer interface or a semi-infinite slab.
+    /// `closed`: the interface ending it is a delta one (a smooth outer
+    /// dielectric or conductor, or an index-matched outer interface), so
+    /// light can come back from it specularly.
+    struct DeltaRun {
+        int slabs = 0;
+        bool closed = false;
+        int end = -1;  ///< the interface that ends the run (-1: a semi-infinite slab)
+    };
+    DeltaRun delta_run_from(int slab, bool down) const;
+    /// delta_run_from for light entering through the top or bottom outer interface (cached).
+    int delta_run(bool from_top) const { return delta_run_[from_top ? 0 : 1].slabs; }
+    bool delta_run_closed(bool from_top) const { return delta_run_[from_top ? 0 : 1].closed; }
+    const DeltaRun& outer_delta_run(bool from_top) const { return delta_run_[from_top ? 0 : 1]; }
     /// Per-channel optical depth from the top down to depth z inside slab k.
     Spectrum optical_depth(int slab, double z) const;
     /// Transmittance between two depths of one region along a direction with |cos| = mu.
@@ -85,8 +93,7 @@ private:
     std::vector<double> depth_;
     std::vector<int> region_, region_top_, region_bottom_;
     std::vector<Spectrum> tau_top_;  ///< optical depth at the top of each slab
-    int delta_run_[2] = {0, 0};
-    bool delta_run_closed_[2] = {false, false};
+    DeltaRun delta_run_[2];
     bool transmissive_ = false;
     bool chromatic_ = false;
 };

@@ -28,10 +28,20 @@ TEST(MethodChoice, IsDeterministic) {
     EXPECT_EQ(a.pairs, 4);  // a transmissive stack gets the transmission pair too
 }
 
+// A glossy interface crossed twice around a mirror: uni can sample it at one
+// crossing and evaluate it at the other, or evaluate it at both, never sample
+// both crossings from their ends as bdpt's two subpaths do.
+const char* kGlossyAroundMirror = R"({"top": {"ior": 1.5}, "layers": [
+    {"type": "dielectric", "roughness": 0.3},
+    {"type": "medium", "ior": 1.5, "thickness": 0.5, "sigma_t": [0.3, 0.8, 1.6], "albedo": [0.9, 0.7, 0.95], "g": 0.3},
+    {"type": "dielectric", "roughness": 0.02},
+    {"type": "medium", "ior": 1.8, "thickness": 0.5, "sigma_t": 0.8, "albedo": 0},
+    {"type": "conductor", "eta": [0.2, 0.92, 1.1], "k": [3.9, 2.45, 2.14], "roughness": 0}]})";
+
 TEST(MethodChoice, PicksBdptForChainsOfGlossyEvents) {
-    const MethodChoice paint = choose_method(example("car-paint.json"));
-    EXPECT_EQ(paint.method, Method::Bdpt);
-    EXPECT_GT(paint.bdpt_over_uni, 20.0);
+    const MethodChoice mirror = choose_method(from_json(kGlossyAroundMirror));
+    EXPECT_EQ(mirror.method, Method::Bdpt);
+    EXPECT_GT(mirror.bdpt_over_uni, 20.0);
     const MethodChoice glossy_base = choose_method(from_json(R"({"layers": [
         {"type": "dielectric", "roughness": 0},
         {"type": "medium", "ior": 1.5, "thickness": 1, "sigma_t": 0},
@@ -53,19 +63,34 @@ TEST(MethodChoice, PicksUniWhereItIsClearlyMoreEfficient) {
     EXPECT_EQ(thick.method, Method::Uni);
 }
 
-// The pilot's premise, without timing: on the car paint uni's relative
+double relative_variance(const Stack& st, Method m, std::uint64_t n, const Vec3& wi, const Vec3& wo) {
+    RunOptions o = test::fixed_run(n, 77);
+    o.method = m;
+    const Estimate e = estimate_eval(st, wi, wo, o);
+    return e.stderr_[0] * e.stderr_[0] * double(n) / (e.mean[0] * e.mean[0]);
+}
+
+// The pilot's premise, without timing: around the mirror uni's relative
 // variance per sample is orders of magnitude above bdpt's (heavy tails), more
 // than any cost ratio between them (bdpt costs 3x-17x a uni sample).
-TEST(MethodChoice, CarPaintVarianceGapExceedsAnyCostRatio) {
+TEST(MethodChoice, GlossyAroundMirrorVarianceGapExceedsAnyCostRatio) {
+    const Stack st = from_json(kGlossyAroundMirror);
+    const Vec3 wi = direction_from_degrees(30, 0), wo = direction_from_degrees(15, 90);
+    const double uni = relative_variance(st, Method::Uni, 1 << 18, wi, wo);
+    EXPECT_GT(uni, 50.0 * relative_variance(st, Method::Bdpt, 1 << 14, wi, wo));
+}
+
+// The car paint (a glossy coat over a rough inner interface) once gave uni a
+// relative variance of ~10^4 per sample; uni's exit light sampled through
+// the inner interface (docs/unidirectional.md, "The deep light") brings it to
+// bdpt's order, and uni, 6x cheaper per sample, is the choice.
+TEST(MethodChoice, CarPaintIsUniSinceTheDeepLight) {
     const Stack st = example("car-paint.json");
     const Vec3 wi = direction_from_degrees(30, 0), wo = direction_from_degrees(50, 180);
-    auto relvar = [&](Method m, std::uint64_t n) {
-        RunOptions o = test::fixed_run(n, 77);
-        o.method = m;
-        const Estimate e = estimate_eval(st, wi, wo, o);
-        return e.stderr_[0] * e.stderr_[0] * double(n) / (e.mean[0] * e.mean[0]);
-    };
-    EXPECT_GT(relvar(Method::Uni, 1 << 18), 50.0 * relvar(Method::Bdpt, 1 << 14));
+    const double uni = relative_variance(st, Method::Uni, 1 << 18, wi, wo);
+    const double bdpt = relative_variance(st, Method::Bdpt, 1 << 14, wi, wo);
+    EXPECT_LT(uni, 10.0 * bdpt);
+    EXPECT_EQ(choose_method(st).method, Method::Uni);
 }
 
 TEST(MethodChoice, ZeroValuedStacksKeepUni) {
