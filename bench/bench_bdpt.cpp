@@ -51,43 +51,34 @@ StackDesc thick_bright() {
     d.slabs = {medium(1.5, 4.0, 1.0, 0.95, 0.0)};
     return d;
 }
-// Rough conductor under a rough coat (clear slab).
-StackDesc coated_conductor() {
+// A copper-like conductor of roughness alpha (0: smooth) under a coat of
+// roughness coat_alpha (0: smooth), across one slab.
+StackDesc coated_metal(double coat_alpha, const Slab& slab, double alpha, Spectrum eta, Spectrum k) {
     StackDesc d;
-    InterfaceDesc metal = rough(0.3);
+    InterfaceDesc metal = rough(alpha);
     metal.kind = InterfaceDesc::Kind::Conductor;
-    metal.eta = Spectrum({0.2, 0.9, 1.1});
-    metal.k = Spectrum({3.9, 2.4, 2.2});
-    d.interfaces = {rough(0.1), metal};
-    d.slabs = {medium(1.5, 0.5, 0.0, 1.0, 0.0)};
+    metal.eta = eta;
+    metal.k = k;
+    d.interfaces = {rough(coat_alpha), metal};
+    d.slabs = {slab};
     return d;
 }
-// Where bdpt wins: a glossy (alpha 0.02) conductor under a smooth coat, and
-// the car paint example (a glossy coat over a nearly index-matched rough
-// inner interface), both at wi = 30, wo = 50 deg (off the specular direction).
+// Rough conductor under a rough coat (clear slab).
+StackDesc coated_conductor() {
+    return coated_metal(0.1, medium(1.5, 0.5, 0.0, 1.0, 0.0), 0.3, Spectrum({0.2, 0.9, 1.1}), Spectrum({3.9, 2.4, 2.2}));
+}
+// Where bdpt wins: a glossy (alpha 0.02) conductor under a smooth coat, at
+// wi = 30, wo = 50 deg (off the specular direction).
 StackDesc glossy_base() {
-    StackDesc d;
-    InterfaceDesc coat;  // smooth
-    InterfaceDesc metal = rough(0.02);
-    metal.kind = InterfaceDesc::Kind::Conductor;
-    metal.eta = Spectrum({0.2, 0.9, 1.1});
-    metal.k = Spectrum({3.9, 2.4, 2.2});
-    d.interfaces = {coat, metal};
-    d.slabs = {medium(1.5, 1.0, 0.0, 1.0, 0.0)};
-    return d;
+    return coated_metal(0.0, medium(1.5, 1.0, 0.0, 1.0, 0.0), 0.02, Spectrum({0.2, 0.9, 1.1}),
+                        Spectrum({3.9, 2.4, 2.2}));
 }
 // The reference coated conductor ("M3", pbrt-v4's coatedconductor
 // shape): a GGX alpha 0.2 coat of IOR 1.5, an absorbing-only slab of optical
 // depth 0.1 (albedo 0), a GGX alpha 0.2 copper-like conductor.
 StackDesc coated_conductor_m3() {
-    StackDesc d;
-    InterfaceDesc metal = rough(0.2);
-    metal.kind = InterfaceDesc::Kind::Conductor;
-    metal.eta = Spectrum({0.2, 0.92, 1.1});
-    metal.k = Spectrum({3.9, 2.45, 2.14});
-    d.interfaces = {rough(0.2), metal};
-    d.slabs = {medium(1.5, 0.1, 1.0, 0.0, 0.0)};
-    return d;
+    return coated_metal(0.2, medium(1.5, 0.1, 1.0, 0.0, 0.0), 0.2, Spectrum({0.2, 0.92, 1.1}),
+                        Spectrum({3.9, 2.45, 2.14}));
 }
 // Thin transmissive sheet.
 StackDesc thin_sheet() {

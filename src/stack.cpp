@@ -72,6 +72,8 @@ Stack::Stack(const StackDesc& desc) : desc_(desc) {
     const bool semi_infinite = m > 0 && slabs_.back().infinite();
     transmissive_ = !interfaces_.back().opaque() && !semi_infinite;
     for (const Slab& s : slabs_) chromatic_ = chromatic_ || !s.sigma_t.is_grey();
+    for (const Slab& s : slabs_) scatters_ = scatters_ || s.scatters();
+    for (const Interface& i : interfaces_) scatters_ = scatters_ || !i.delta();
     if (m > 0) {
         delta_run_[0] = delta_run_from(0, true);
         delta_run_[1] = delta_run_from(int(m) - 1, false);

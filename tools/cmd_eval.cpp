@@ -77,6 +77,10 @@ void run_eval(const EvalArgs& a) {
     }
     fmt::print("f       = {}\nstderr  = {}\nsamples = {}  method = {}{}  time = {:.3f} s\n", format_spectrum(e.mean),
                format_spectrum(e.stderr_), e.samples, method_name(opt.method), method ? "" : " (auto)", e.seconds);
+    // A zero that is the answer, not a failure: say why.
+    if (!stack.scatters())
+        fmt::print("note: every path through this material is specular; f excludes delta lobes, so it is 0 "
+                   "(see strata albedo and strata sample for the specular part)\n");
 }
 }  // namespace
 

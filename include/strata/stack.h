@@ -53,6 +53,10 @@ public:
     /// True when light can leave through the bottom (last interface a
     /// dielectric and no semi-infinite slab).
     bool transmissive() const { return transmissive_; }
+    /// True when some path can scatter (a non-delta interface or a slab that
+    /// scatters): otherwise every path is specular and f, which excludes
+    /// delta lobes, is zero everywhere.
+    bool scatters() const { return scatters_; }
     /// True when some slab's extinction differs between channels.
     bool chromatic() const { return chromatic_; }
     /// Slabs joined by index-matched interfaces form one region, crossed by a
@@ -96,6 +100,7 @@ private:
     DeltaRun delta_run_[2];
     bool transmissive_ = false;
     bool chromatic_ = false;
+    bool scatters_ = false;
 };
 
 }  // namespace strata

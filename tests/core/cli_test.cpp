@@ -131,3 +131,22 @@ TEST(Cli, BadArgumentsFailWithoutStdout) {
         EXPECT_EQ(o.out, "") << a;
     }
 }
+
+// A zero that is the answer (a purely specular material) is said to be one;
+// a material that scatters gets no such note.
+TEST(Cli, PurelySpecularMaterialsSayWhyFIsZero) {
+    const std::string path = testing::TempDir() + "strata_specular_sheet.json";
+    {
+        std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "w"), std::fclose);
+        ASSERT_TRUE(f);
+        std::fputs(R"({"layers": [{"type": "dielectric"}, {"type": "medium", "ior": 1.5, "thickness": 1},
+                     {"type": "dielectric"}]})", f.get());
+    }
+    const Output o = capture("eval '" + path + "' --wi 30 --wo 150 --samples 100");
+    ASSERT_EQ(o.status, 0);
+    EXPECT_NE(o.out.find("f       = 0 0 0"), std::string::npos) << o.out;
+    EXPECT_NE(o.out.find("specular"), std::string::npos) << o.out;
+    const Output p = capture("eval '" + example("plastic.json") + "' --wi 10 --wo 20 --samples 100 --method uni");
+    EXPECT_EQ(p.out.find("specular"), std::string::npos) << p.out;
+    std::remove(path.c_str());
+}

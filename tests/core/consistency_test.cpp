@@ -13,6 +13,7 @@
 #include "strata/constants.h"
 #include "strata/estimators.h"
 #include "strata/frame.h"
+#include "support/cone.h"
 #include "support/stacks.h"
 #include "support/stats.h"
 
@@ -20,20 +21,8 @@ using namespace strata;
 
 namespace {
 
-struct Cone {
-    Vec3 axis;
-    double cos_half;
-    bool contains(const Vec3& w) const { return dot(w, axis) >= cos_half; }
-    double solid_angle() const { return 2 * kPi * (1 - cos_half); }
-    Vec3 sample(double u1, double u2) const {
-        const double c = 1 - u1 * (1 - cos_half), s = std::sqrt(std::max(0.0, 1 - c * c));
-        const double phi = 2 * kPi * u2;
-        return Frame::from_normal(axis).to_world({s * std::cos(phi), s * std::sin(phi), c});
-    }
-};
-Cone cone_deg(double theta, double phi, double half_angle_deg) {
-    return {direction_from_degrees(theta, phi), std::cos(half_angle_deg * kPi / 180)};
-}
+using test::Cone;
+using test::cone_deg;
 
 void check_cone(const Stack& stack, const Vec3& wi, const Cone& cone, std::uint64_t seed, const char* what) {
     const auto by_eval = test::monte_carlo(1 << 17, seed, [&](Rng& rng) {

@@ -15,7 +15,8 @@
 // proof that f vanishes: its error is then the count's (arbiter_for), and a
 // positive estimate below what the walks could resolve passes. Also per class:
 // bdpt reciprocity at one reflection and one transmission pair, no NaN/inf or
-// negative sample and no invalid sample; safety-capped walks are reported.
+// negative sample and no invalid sample, and no disagreement between the
+// pilots of choose_method; safety-capped walks are reported.
 //
 // Power: sample counts follow from short pilot runs (discarded, so that the
 // counts of the tested run depend on nothing it measures): 2% relative error
@@ -51,6 +52,7 @@
 #include "strata/constants.h"
 #include "strata/estimators.h"
 #include "strata/frame.h"
+#include "support/cone.h"
 #include "support/stats.h"
 
 using namespace strata;
@@ -105,20 +107,12 @@ std::uint64_t run_seed(const std::string& s) {
     return h;
 }
 
-struct Cone {
+/// A cone with a name for the messages.
+struct Cone : test::Cone {
     std::string what;
-    Vec3 axis;
-    double cos_half;
-    bool contains(const Vec3& w) const { return dot(w, axis) >= cos_half; }
-    double solid_angle() const { return 2 * kPi * (1 - cos_half); }
-    Vec3 sample(double u1, double u2) const {
-        const double c = 1 - u1 * (1 - cos_half), s = std::sqrt(std::max(0.0, 1 - c * c));
-        const double phi = 2 * kPi * u2;
-        return Frame::from_normal(axis).to_world({s * std::cos(phi), s * std::sin(phi), c});
-    }
 };
 Cone cone(std::string what, double theta, double phi) {
-    return {std::move(what), direction_from_degrees(theta, phi), std::cos(kConeHalfAngleDeg * kPi / 180)};
+    return {test::cone_deg(theta, phi, kConeHalfAngleDeg), std::move(what)};
 }
 
 /// One incident direction and the cones it is checked in.
@@ -484,6 +478,12 @@ TEST_P(StackGrid, EstimatorsAgreeWithAnalogWalk) {
         csv_line(name + "\treciprocity\t" + (u.z * v.z > 0 ? "R" : "T") + " pair\tbdpt\t" + csv_spectrum(lhs.mean) +
                  "\t" + csv_spectrum(lhs.stderr_) + "\t" + csv_spectrum(rhs.mean) + "\t" + csv_spectrum(rhs.stderr_) +
                  buf);
+    }
+
+    // The default method's pilots must never disagree: a disagreement means one estimator misses paths.
+    if (scale() >= 1) {
+        const MethodChoice choice = choose_method(stack);
+        EXPECT_EQ(choice.diag.disagreements, 0u) << name << ": choose_method's uni and bdpt pilots disagree";
     }
 
     for (const auto& [who, h] : health) {
