@@ -2,6 +2,7 @@
 // shared random walk from one side, with next-event estimation from every
 // vertex that scatters, through whatever chain of delta layers lies between
 // it and the exit, combined by MIS with the walk's own sampled directions.
+#include <algorithm>
 #include <cmath>
 
 #include "strata/estimators.h"
@@ -14,6 +15,14 @@ namespace {
 
 constexpr double sqr(double x) { return x * x; }
 
+// The bounce light is sampled where X is glossy (roughness below this on
+// either axis): there evaluating X at the walk's arrival is heavy-tailed.
+// At a rougher X it only adds work and a strategy no better than the others
+// (a coated conductor with X = base, docs/unidirectional.md: relative
+// variance per sample x0.30 at base roughness 0.02, x0.59 at 0.05, x0.96 at
+// 0.1, x1.31 at 0.2, for ~15-40% more time per sample).
+constexpr double kBounceAlpha = 0.1;
+
 // Connects the walk's scattering vertices to w_target through the exit
 // (docs/unidirectional.md). The exit's chain (SpecularChain) carries light, in
 // the adjoint mode, from the exit into every slab reachable through delta
@@ -23,35 +32,46 @@ constexpr double sqr(double x) { return x * x; }
 //  * Rough exit: the direction is one the exit samples from w_target per
 //    walk (NEE); the walk's own direction, carried to the exit through the
 //    chain of its momentum, evaluates the exit's f (the walk's strategy).
-// Where the exit's run of delta layers ends at a scattering interior
-// interface X, the exit's light is also sampled through X once per walk (the
-// deep light), and vertices beyond X connect to it: X is then sampled from
-// the exit's side instead of evaluated at the walk's arbitrary arrival, which
-// matters when X is glossy. The strategies that can produce a path are
-// combined by the power heuristic, their densities expressed per solid angle
-// at the vertices whose directions they choose.
+// Where the exit's run of delta layers ends at a scattering interface X, the
+// exit's light arriving there is also sampled by X once per walk, each way X
+// scatters it: transmitted beyond an interior X (the deep light) and
+// reflected back toward the exit (the bounce light). Vertices the sampled
+// light reaches connect to it, so X is sampled from the exit's side instead
+// of evaluated at the walk's arbitrary arrival, which matters when X is
+// glossy. The strategies that can produce a path are combined by the power
+// heuristic, their densities expressed per solid angle at the vertices whose
+// directions they choose.
 class UniEstimator {
 public:
     UniEstimator(const Stack& stack, const Vec3& w_target, TransportMode mode, SpecularChain& nee_chain,
-                 SpecularChain& hit_chain, SpecularChain& deep_chain, std::optional<ScatteredDirection>* sampled)
+                 SpecularChain& hit_chain, SpecularChain& deep_chain, SpecularChain& deep2_chain,
+                 SpecularChain& bounce_chain, std::optional<ScatteredDirection>* sampled)
         : stack_(stack), w_target_(w_target), mode_(mode), exit_top_(w_target.z > 0),
           exit_iface_(exit_top_ ? 0 : stack.num_interfaces() - 1), exit_(stack.interface(exit_iface_)),
           exit_slab_(exit_top_ ? 0 : stack.num_slabs() - 1),
           eta_exit_(stack.num_slabs() > 0 ? stack.slab(exit_slab_).ior : 1.0), nee_(nee_chain), hit_(hit_chain),
-          deep_(deep_chain), sampled_(sampled) {
-        // X, where the exit's run of delta layers ends at a scattering interior
-        // interface. Set whatever a walk samples: the other strategies' MIS
-        // weights depend on whether the deep light could produce a path.
+          sampled_(sampled), deep_{deep_chain}, deep2_{deep2_chain}, bounce_{bounce_chain} {
+        // X, where the exit's run of delta layers ends at a scattering interface.
+        // Set whatever a walk samples: the other strategies' MIS weights depend on
+        // whether the lights at X could produce a path.
         const int X = stack.num_slabs() > 0 ? stack.outer_delta_run(exit_top_).end : -1;
-        if (X > 0 && X < stack.num_interfaces() - 1 && !stack.interface(X).delta()) {
-            x_iface_ = X;
+        if (X < 0 || stack.interface(X).delta()) return;
+        x_iface_ = X;
+        near_slab_ = exit_top_ ? X - 1 : X;
+        eta_near_ = stack.slab(near_slab_).ior;
+        const InterfaceDesc& xd = stack.desc().interfaces[std::size_t(X)];
+        bounce_possible_ = xd.kind != InterfaceDesc::Kind::Diffuse && std::min(xd.alpha_x, xd.alpha_y) < kBounceAlpha;
+        if (X > 0 && X < stack.num_interfaces() - 1) {
             deep_slab_ = exit_top_ ? X : X - 1;
             eta_deep_ = stack.slab(deep_slab_).ior;
+            // Light beyond X can come back to it when something there reflects specularly.
+            const Stack::DeltaRun r = stack.delta_run_from(deep_slab_, exit_top_);
+            deep2_possible_ = r.slabs > 1 || r.closed;
         }
     }
 
     /// Presample the exit's connection direction (rough exit) or compute the
-    /// fixed one (smooth exit), solve the chain for it, and the deep light.
+    /// fixed one (smooth exit), solve the chain for it, and the lights at X.
     void prepare(Rng& rng) {
         const double uc = rng.next(), u1 = rng.next(), u2 = rng.next();
         const double eta_out = exit_top_ ? stack_.top_ior() : stack_.bottom_ior();
@@ -72,13 +92,29 @@ public:
                 has_nee_ = !nee_weight_.is_black();
             }
         }
-        prepare_deep(rng);
+        prepare_x_lights(rng);
     }
 
     void at_vertex(const WalkVertex& v) {
         if (v.delta) return;
-        if (has_nee_) for_each_direction(v, [&](int slab, bool up) { connect(v, slab, up == exit_top_); });
-        if (has_deep_) for_each_direction(v, [&](int slab, bool up) { connect_deep(v, slab, up == deep_down_); });
+        // Into each slab the vertex can scatter into: the one above (heading up)
+        // and the one below (heading down). A walk heading up meets light heading
+        // down, which is light heading away from its source when that lies above.
+        const int above = v.medium() ? v.slab : v.iface - 1, below = v.medium() ? v.slab : v.iface;
+        const bool has_above = above >= 0, has_below = below < stack_.num_slabs();
+        if (has_nee_) {
+            if (has_above) connect(v, above, exit_top_);
+            if (has_below) connect(v, below, !exit_top_);
+        }
+        for (const XLight* L : {&deep_, &bounce_})
+            if (L->on) {
+                if (has_above) connect_x(v, above, L->down, *L);
+                if (has_below) connect_x(v, below, !L->down, *L);
+            }
+        if (deep2_.on) {
+            if (has_above) connect_deep2(v, above, deep2_.down);
+            if (has_below) connect_deep2(v, below, !deep2_.down);
+        }
     }
 
     void scattered(const WalkVertex& v, const WalkScatter& s) {
@@ -89,29 +125,41 @@ public:
         }
         if (v.delta) return;
         if (!exit_.delta()) exit_hit(v, s);
-        // The last scattering vertex, for the deep light's weights at X.
+        // The last two scattering vertices, for the weights at X.
+        prev2_pdf_ = prev_pdf_;
+        prev2_jacobian_ = prev_jacobian_;
         prev_pdf_ = s.pdf;
         prev_jacobian_ = sqr(stack_.slab(s.slab).ior) * std::abs(s.w_out.z);
+        prev_deep2_ = 0;
+        if (deep2_possible_ && v.iface == x_iface_ && prev2_pdf_ > 0 && s.slab == deep_slab_ &&
+            slab_toward(stack_, x_iface_, -v.w_in) == near_slab_) {
+            // X crossed from the exit's side: the second deep light's density of the
+            // arrival, per solid angle at the vertex before (see connect_deep2).
+            const Vec3 wb = -v.w_in;
+            prev_deep2_ = stack_.interface(x_iface_).pdf(s.w_out, wb, Lobes::Transmission) * prev2_jacobian_ /
+                          (sqr(eta_near_) * std::abs(wb.z));
+        }
     }
 
     Spectrum f{0.0};
 
 private:
-    // The slabs a vertex can connect into, with the walk heading up or down.
-    template <class Fn>
-    void for_each_direction(const WalkVertex& v, Fn fn) const {
-        if (v.medium()) {
-            fn(v.slab, true);
-            fn(v.slab, false);
-            return;
-        }
-        if (v.iface > 0) fn(v.iface - 1, true);
-        if (v.iface < stack_.num_slabs()) fn(v.iface, false);
-    }
+    // The exit's light sampled at X by one of X's lobes, carried on by a chain.
+    struct XLight {
+        SpecularChain& chain;
+        bool on = false;
+        bool down = true;      // the sampled direction heads down
+        Spectrum weight{0.0};  // everything from the exit to the sampled direction, over its density
+        double pdf = 0;        // X's density of the sampled direction
+        double cos = 1;        // its |cos|
+        double eta = 1;        // index of the slab it enters
+        double walk_pdf = 0;   // the walk's density at X of turning the reverse of it toward the exit's light
+    };
 
     // Value and density of scattering at v along d (interface f without
     // cosine; phase per unit depth along d at a medium vertex), and the
-    // reverse density of `rev` lobes (for the deep light's weights at X).
+    // reverse density of the lobe d -> -v.w_in (what a light sampled at this
+    // interface from d would give the walk's arrival).
     struct VertexEval {
         Spectrum value{0.0};
         double pdf = 0, pdf_rev = 0;
@@ -122,8 +170,9 @@ private:
             return {Spectrum(p / std::abs(d.z)), p, p};
         }
         const Vec3 wb = -v.w_in;
-        if (!has(v.lobes, wb.z * d.z > 0 ? Lobes::Reflection : Lobes::Transmission)) return {};
-        const InterfaceEval e = stack_.interface(v.iface).evaluate(wb, d, mode_, v.lobes, Lobes::Transmission);
+        const Lobes lobe = wb.z * d.z > 0 ? Lobes::Reflection : Lobes::Transmission;
+        if (!has(v.lobes, lobe)) return {};
+        const InterfaceEval e = stack_.interface(v.iface).evaluate(wb, d, mode_, v.lobes, lobe);
         return {e.f, e.pdf_fwd, e.pdf_rev};
     }
 
@@ -133,17 +182,42 @@ private:
     double exit_density(double exit_pdf, double exit_cos, int slab, const Vec3& d) const {
         return exit_pdf * sqr(stack_.slab(slab).ior) * std::abs(d.z) / (sqr(eta_exit_) * exit_cos);
     }
-
-    // The deep light's density of the walk's arrival at X (wb, in X's far
-    // slab), per solid angle at the walk's last scattering vertex: X samples wb
-    // from the exit side's direction, carried back to that vertex.
-    double deep_density(double x_rev_pdf, const Vec3& wb) const {
-        return x_rev_pdf * prev_jacobian_ / (sqr(eta_deep_) * std::abs(wb.z));
+    // A light's density of its direction at X, per solid angle at a vertex
+    // connecting to it along d in `slab`.
+    double light_density(const XLight& L, int slab, const Vec3& d) const {
+        return L.pdf * sqr(stack_.slab(slab).ior) * std::abs(d.z) / (sqr(L.eta) * L.cos);
     }
-    // Whether a walk at X arrived from beyond it after a scattering vertex: the
-    // paths the deep light can produce too.
-    bool deep_path(const WalkVertex& v) const {
-        return x_iface_ >= 0 && v.iface == x_iface_ && prev_pdf_ > 0 && slab_toward(stack_, x_iface_, -v.w_in) == deep_slab_;
+    // The density a light at X gives the walk's arrival there (wb, pointing
+    // back into a slab of index eta), per solid angle at the walk's last
+    // scattering vertex: X's density of wb carried back to that vertex.
+    double arrival_density(double x_rev_pdf, double eta, const Vec3& wb) const {
+        return x_rev_pdf * prev_jacobian_ / (sqr(eta) * std::abs(wb.z));
+    }
+
+    // Which light at X could also have produced the walk's last step, when v
+    // is X itself reached after a scattering vertex and scatters toward the
+    // exit: arriving from beyond X (crossing it), the deep light; from the
+    // exit's side (reflecting), the bounce light.
+    enum class AtX : std::uint8_t { None, Deep, Bounce };
+    AtX at_x(const WalkVertex& v) const {
+        if (x_iface_ < 0 || v.iface != x_iface_ || !(prev_pdf_ > 0)) return AtX::None;
+        const int from = slab_toward(stack_, x_iface_, -v.w_in);
+        if (from == near_slab_) return bounce_possible_ ? AtX::Bounce : AtX::None;
+        return from == deep_slab_ && deep_slab_ >= 0 ? AtX::Deep : AtX::None;
+    }
+    // Power-heuristic weight of the walk's last step toward the exit (NEE or
+    // the walk's own direction) at v: `mine` and `other` are this strategy's
+    // and the other one's densities of the (last vertex, v) directions, q the
+    // exit side's density of the direction toward the exit, and x_rev X's
+    // reverse density of the arrival when v is X.
+    double weight_at(const WalkVertex& v, double mine, double other, double q, double x_rev) const {
+        const AtX x = at_x(v);
+        if (x == AtX::None) return power_heuristic(mine, other);
+        const double eta = x == AtX::Deep ? eta_deep_ : eta_near_;
+        const double s = q * arrival_density(x_rev, eta, -v.w_in);
+        const double fourth = x == AtX::Deep ? s * prev_deep2_ : 0.0;
+        const double common = fourth > 0 ? prev2_pdf_ : 1.0;
+        return deep_weight(prev_pdf_ * mine, prev_pdf_ * other, s, fourth, common);
     }
 
     // NEE from v into `slab`, heading toward the exit or away from it.
@@ -155,17 +229,11 @@ private:
         const Vec3 d = -nee_.direction(stack_, slab, toward_exit);
         const VertexEval e = evaluate_vertex(v, d);
         if (e.value.is_black()) return;
-        double wt = 1.0;
+        // This strategy's density at v is the exit's (1 for a smooth exit, where
+        // only NEE can produce the path); the walk's own is e.pdf (rough exit).
         const double q = exit_.delta() ? 1.0 : exit_density(nee_pdf_, nee_cos_, slab, d);
-        if (deep_path(v)) {
-            // Densities of the (last vertex, X) directions: the walk's and the exit's (this
-            // strategy), the walk's at both (rough exit), and the deep light's.
-            const double c = prev_pdf_ * q, a = exit_.delta() ? 0.0 : prev_pdf_ * e.pdf,
-                         s = q * deep_density(e.pdf_rev, -v.w_in);
-            wt = c * c / (a * a + c * c + s * s);
-        } else if (!exit_.delta()) {
-            wt = power_heuristic(q, e.pdf);
-        }
+        const double other = exit_.delta() ? 0.0 : e.pdf;
+        const double wt = exit_.delta() && at_x(v) == AtX::None ? 1.0 : weight_at(v, q, other, q, e.pdf_rev);
         f += v.beta * e.value * C * nee_weight_ * wt;
     }
 
@@ -185,60 +253,117 @@ private:
         const Spectrum C = hit_.weight(stack_, s.slab, v.z, toward_exit);
         if (C.is_black()) return;
         const double q = exit_density(e.pdf_rev, std::abs(de.z), s.slab, d);
-        double wt;
-        if (deep_path(v)) {
-            const double a = prev_pdf_ * s.pdf, c = prev_pdf_ * q,
-                         sd = q * deep_density(stack_.interface(v.iface).pdf(d, -v.w_in, Lobes::Transmission), -v.w_in);
-            wt = a * a / (a * a + c * c + sd * sd);
-        } else {
-            wt = power_heuristic(s.pdf, q);
+        double x_rev = 0;
+        if (at_x(v) != AtX::None) {
+            const Vec3 wb = -v.w_in;
+            x_rev = stack_.interface(v.iface).pdf(d, wb, wb.z * d.z > 0 ? Lobes::Reflection : Lobes::Transmission);
         }
+        const double wt = weight_at(v, s.pdf, q, q, x_rev);
         // The chain is adjoint; the walk's own refractions differ by (eta / eta_exit)^2 in total.
         f += s.beta * C * e.f * (sqr(eta / eta_exit_) * wt);
     }
 
-    // The deep light: where the exit's run ends at a scattering interior
-    // interface X, the exit's light arriving there is sampled through X
-    // (adjoint, transmission) and carried on by a second chain.
-    void prepare_deep(Rng& rng) {
-        if (x_iface_ < 0) return;
-        const int X = x_iface_;
-        const int near = exit_top_ ? X - 1 : X;  // X's slab on the exit's side
-        const double uc = rng.next(), u1 = rng.next(), u2 = rng.next();
-        if (!has_nee_ || !nee_.reaches(near)) return;
-        const Spectrum at_x = nee_.weight(stack_, near, stack_.depth(X), true);
-        if (at_x.is_black()) return;
-        const Vec3 dx = nee_.direction(stack_, near, true);  // the light's direction arriving at X
-        const Interface& I = stack_.interface(X);
-        const auto xs = I.sample(-dx, uc, u1, u2, adjoint(mode_), Lobes::Transmission);
-        if (!xs || !(xs->pdf > 0) || xs->wi.z == 0 || slab_toward(stack_, X, xs->wi) != deep_slab_) return;
-        deep_weight_ = nee_weight_ * at_x * xs->f * (std::abs(xs->wi.z) / xs->pdf);
-        if (deep_weight_.is_black()) return;
-        deep_pdf_ = xs->pdf;
-        deep_cos_ = std::abs(xs->wi.z);
-        deep_down_ = xs->wi.z < 0;
-        // The exit side's density of X's direction toward the exit (-dx), and the
-        // walk's own, arriving along -xs->wi: the other strategies for these paths.
-        x_exit_q_ = exit_.delta() ? 1.0 : exit_density(nee_pdf_, nee_cos_, near, -dx);
-        x_walk_pdf_ = exit_.delta() ? 0.0 : I.pdf(xs->wi, -dx, Lobes::All);
-        deep_.solve_from(stack_, deep_slab_, deep_down_, eta_deep_ * xs->wi.x, eta_deep_ * xs->wi.y, adjoint(mode_),
-                         false);
-        has_deep_ = true;
+    // Sample X (adjoint) with `lobe` from light arriving along `arriving`,
+    // carrying `carried`, into `slab`, and solve L's chain from there.
+    void sample_x_light(XLight& L, const Vec3& arriving, const Spectrum& carried, Lobes lobe, int slab, double eta,
+                        double uc, double u1, double u2) {
+        const Interface& I = stack_.interface(x_iface_);
+        const auto xs = I.sample(-arriving, uc, u1, u2, adjoint(mode_), lobe);
+        if (!xs || !(xs->pdf > 0) || xs->wi.z == 0 || slab_toward(stack_, x_iface_, xs->wi) != slab) return;
+        L.weight = carried * xs->f * (std::abs(xs->wi.z) / xs->pdf);
+        if (L.weight.is_black()) return;
+        L.pdf = xs->pdf;
+        L.cos = std::abs(xs->wi.z);
+        L.down = xs->wi.z < 0;
+        L.eta = eta;
+        // The walk samples an outer interface's reflection only, unless it also samples the way out.
+        const bool outer = x_iface_ == 0 || x_iface_ == stack_.num_interfaces() - 1;
+        L.walk_pdf = I.pdf(xs->wi, -arriving, outer && !sampled_ ? Lobes::Reflection : Lobes::All);
+        L.chain.solve_from(stack_, slab, L.down, eta * xs->wi.x, eta * xs->wi.y, adjoint(mode_), false);
+        L.on = true;
     }
 
-    // NEE from v beyond X to the deep light.
-    void connect_deep(const WalkVertex& v, int slab, bool toward_x) {
-        const Spectrum C = deep_.weight(stack_, slab, v.z, toward_x);
+    // The lights at X: the exit's light arriving at X sampled through it (the
+    // deep light, interior X only) and reflected by it (the bounce light); and
+    // where the deep light can come back to X, the second deep light.
+    void prepare_x_lights(Rng& rng) {
+        if (x_iface_ < 0) return;
+        const double uc = rng.next(), u1 = rng.next(), u2 = rng.next();
+        const double vc = rng.next(), v1 = rng.next(), v2 = rng.next();
+        if (!has_nee_ || !nee_.reaches(near_slab_)) return;
+        const Spectrum at_x = nee_.weight(stack_, near_slab_, stack_.depth(x_iface_), true);
+        if (at_x.is_black()) return;
+        const Vec3 dx = nee_.direction(stack_, near_slab_, true);  // the light's direction arriving at X
+        // The exit side's density of X's direction toward the exit (-dx): the
+        // walk's strategy at X for these paths.
+        x_exit_q_ = exit_.delta() ? 1.0 : exit_density(nee_pdf_, nee_cos_, near_slab_, -dx);
+        const Spectrum carried = nee_weight_ * at_x;
+        if (deep_slab_ >= 0) sample_x_light(deep_, dx, carried, Lobes::Transmission, deep_slab_, eta_deep_, uc, u1, u2);
+        if (bounce_possible_) sample_x_light(bounce_, dx, carried, Lobes::Reflection, near_slab_, eta_near_, vc, v1, v2);
+        if (!deep2_possible_) return;
+        const double wc = rng.next(), w1 = rng.next(), w2 = rng.next();
+        if (!deep_.on || !deep_.chain.reaches(deep_slab_)) return;
+        const Spectrum back = deep_.chain.weight(stack_, deep_slab_, stack_.depth(x_iface_), false);
+        if (back.is_black()) return;
+        const Vec3 db = deep_.chain.direction(stack_, deep_slab_, false);  // heading back to X
+        sample_x_light(deep2_, db, deep_.weight * back, Lobes::Transmission, near_slab_, eta_near_, wc, w1, w2);
+    }
+
+    // The walk's density at X of turning L's reverse toward the exit's light,
+    // then the exit's density (a rough exit only: the walk's strategy there).
+    double walk_through(const XLight& L) const { return exit_.delta() ? 0.0 : L.walk_pdf; }
+
+    // NEE from v to the deep or the bounce light, heading away from X (or,
+    // after a specular reflection, back toward it).
+    void connect_x(const WalkVertex& v, int slab, bool away, const XLight& L) {
+        const Spectrum C = L.chain.weight(stack_, slab, v.z, away);
         if (C.is_black()) return;
-        const Vec3 d = -deep_.direction(stack_, slab, toward_x);
+        const Vec3 d = -L.chain.direction(stack_, slab, away);
         const VertexEval e = evaluate_vertex(v, d);
         if (e.value.is_black()) return;
         // Densities of the (v, X) directions: this strategy's, the walk's with the
         // exit's at X, and the walk's at both (rough exit).
-        const double s = x_exit_q_ * deep_pdf_ * sqr(stack_.slab(slab).ior) * std::abs(d.z) / (sqr(eta_deep_) * deep_cos_);
-        const double c = e.pdf * x_exit_q_, a = e.pdf * x_walk_pdf_;
-        const double wt = s * s / (a * a + c * c + s * s);
-        f += v.beta * e.value * C * deep_weight_ * wt;
+        const double s = x_exit_q_ * light_density(L, slab, d);
+        const double c = e.pdf * x_exit_q_, a = e.pdf * walk_through(L);
+        // At X itself, crossed from the exit's side after a scattering vertex
+        // toward the deep light: the second deep light can produce the path too.
+        double c2 = 0;
+        const Vec3 wb = -v.w_in;
+        if (&L == &deep_ && deep2_possible_ && v.iface == x_iface_ && prev_pdf_ > 0 &&
+            slab_toward(stack_, x_iface_, wb) == near_slab_)
+            c2 = s * arrival_density(e.pdf_rev, eta_near_, wb);
+        const double wt = deep_weight(s, a, c, c2, c2 > 0 ? prev_pdf_ : 1.0);
+        f += v.beta * e.value * C * L.weight * wt;
+    }
+
+    // Power heuristic weight of the first of four strategies' densities, the
+    // first three sharing the factor `common` that the fourth lacks.
+    static double deep_weight(double mine, double o1, double o2, double fourth, double common) {
+        const double m = mine * common, a = o1 * common, b = o2 * common;
+        const double sum = m * m + a * a + b * b + fourth * fourth;
+        return sum > 0 ? m * m / sum : 0.0;
+    }
+
+    // NEE from v on the exit's side of X to the second deep light: the deep
+    // light come back to X from beyond it (after a specular reflection there,
+    // e.g. off a smooth mirror), sampled through X again toward the exit.
+    // Densities of the (v, X first crossing, X second crossing) directions:
+    // this strategy's (X sampled at both crossings), the deep light's (X's
+    // first crossing evaluated), the walk's to X and through it with the
+    // exit's light at the second crossing, and the walk's at all three (rough
+    // exit).
+    void connect_deep2(const WalkVertex& v, int slab, bool away) {
+        const Spectrum C = deep2_.chain.weight(stack_, slab, v.z, away);
+        if (C.is_black()) return;
+        const Vec3 d = -deep2_.chain.direction(stack_, slab, away);
+        const VertexEval e = evaluate_vertex(v, d);
+        if (e.value.is_black()) return;
+        const double light = x_exit_q_ * deep_.pdf;  // the exit's light sampled through X's first crossing
+        const double mine = light * light_density(deep2_, slab, d);
+        const double b = e.pdf * light, c = e.pdf * deep2_.walk_pdf * x_exit_q_,
+                     a = e.pdf * deep2_.walk_pdf * walk_through(deep_);
+        const double wt = deep_weight(mine, b, c, a, 1.0);
+        f += v.beta * e.value * C * deep2_.weight * wt;
     }
 
     const Stack& stack_;
@@ -251,19 +376,22 @@ private:
     double eta_exit_;
     SpecularChain& nee_;
     SpecularChain& hit_;
-    SpecularChain& deep_;
     std::optional<ScatteredDirection>* sampled_;
     bool has_nee_ = false;
     Spectrum nee_weight_{0.0};  // the exit's adjoint weight f |cos| / p of the connection direction
     double nee_pdf_ = 0, nee_cos_ = 1;
-    // The deep light (prepare_deep). x_iface_ is set whenever the stack has an X,
-    // whatever this walk's sample: the weights of the other strategies need it.
-    int x_iface_ = -1, deep_slab_ = -1;
-    bool has_deep_ = false, deep_down_ = true;
-    Spectrum deep_weight_{0.0};
-    double eta_deep_ = 1, deep_pdf_ = 0, deep_cos_ = 1, x_exit_q_ = 0, x_walk_pdf_ = 0;
-    // The walk's last scattering vertex: its density, and eta^2 |cos| of its direction.
-    double prev_pdf_ = 0, prev_jacobian_ = 0;
+    // X and its slabs on the exit's side (near) and beyond it (deep, an
+    // interior X only). Set whenever the stack has an X, whatever this walk
+    // samples: the weights of the other strategies need them.
+    int x_iface_ = -1, near_slab_ = -1, deep_slab_ = -1;
+    double eta_near_ = 1, eta_deep_ = 1;
+    bool deep2_possible_ = false, bounce_possible_ = false;
+    double x_exit_q_ = 0;  // the exit side's density of X's direction toward the exit
+    XLight deep_, deep2_, bounce_;
+    // The walk's last two scattering vertices: their densities, eta^2 |cos| of
+    // their directions, and, when the last one crossed X from the exit's side,
+    // the second deep light's density of the arrival there.
+    double prev_pdf_ = 0, prev_jacobian_ = 0, prev2_pdf_ = 0, prev2_jacobian_ = 0, prev_deep2_ = 0;
     bool all_delta_ = true;
 };
 
@@ -313,9 +441,9 @@ Spectrum walk_with_nee(const Stack& stack, const Vec3& w_start, const Vec3& w_ta
     if (n == 1 && !sampled) return f;
 
     // Per-thread chain storage: no allocation per sample once grown.
-    thread_local SpecularChain nee_chain, hit_chain, deep_chain;
+    thread_local SpecularChain nee_chain, hit_chain, deep_chain, deep2_chain, bounce_chain;
     if (n > 1) f += through_chain(stack, w_start, w_target, mode, hit_chain);
-    UniEstimator est(stack, w_target, mode, nee_chain, hit_chain, deep_chain, sampled);
+    UniEstimator est(stack, w_target, mode, nee_chain, hit_chain, deep_chain, deep2_chain, bounce_chain, sampled);
     if (n > 1) est.prepare(rng);
     const WalkPurpose purpose = sampled ? WalkPurpose::Sample : WalkPurpose::Estimate;
     random_walk(stack, w_start, mode, purpose, rng, opt, opt.safety_cap, diag, est);

@@ -28,24 +28,20 @@ TEST(MethodChoice, IsDeterministic) {
     EXPECT_EQ(a.pairs, 4);  // a transmissive stack gets the transmission pair too
 }
 
-// A glossy interface crossed twice around a mirror: uni can sample it at one
-// crossing and evaluate it at the other, or evaluate it at both, never sample
-// both crossings from their ends as bdpt's two subpaths do.
-const char* kGlossyAroundMirror = R"({"top": {"ior": 1.5}, "layers": [
-    {"type": "dielectric", "roughness": 0.3},
-    {"type": "medium", "ior": 1.5, "thickness": 0.5, "sigma_t": [0.3, 0.8, 1.6], "albedo": [0.9, 0.7, 0.95], "g": 0.3},
-    {"type": "dielectric", "roughness": 0.02},
-    {"type": "medium", "ior": 1.8, "thickness": 0.5, "sigma_t": 0.8, "albedo": 0},
-    {"type": "conductor", "eta": [0.2, 0.92, 1.1], "k": [3.9, 2.45, 2.14], "roughness": 0}]})";
+// A glossy base under a smooth coat. The light the coat reflects back down
+// meets the base again; uni samples the base from the exit's side at the
+// last bounce (the bounce light), but a path of three base bounces whose
+// first one lies off its narrow lobe is still only evaluated there, at an
+// arrival sampled off the entrance's side. At grazing light (60 degrees) the
+// coat reflects enough for those paths to matter, and bdpt, which samples
+// them from the light's side, is far ahead.
+const char* kGlossyBase = R"({"layers": [
+    {"type": "dielectric", "roughness": 0},
+    {"type": "medium", "ior": 1.5, "thickness": 1, "sigma_t": 0},
+    {"type": "conductor", "eta": [0.2, 0.9, 1.1], "k": [3.9, 2.4, 2.2], "roughness": 0.02}]})";
 
 TEST(MethodChoice, PicksBdptForChainsOfGlossyEvents) {
-    const MethodChoice mirror = choose_method(from_json(kGlossyAroundMirror));
-    EXPECT_EQ(mirror.method, Method::Bdpt);
-    EXPECT_GT(mirror.bdpt_over_uni, 20.0);
-    const MethodChoice glossy_base = choose_method(from_json(R"({"layers": [
-        {"type": "dielectric", "roughness": 0},
-        {"type": "medium", "ior": 1.5, "thickness": 1, "sigma_t": 0},
-        {"type": "conductor", "eta": [0.2, 0.9, 1.1], "k": [3.9, 2.4, 2.2], "roughness": 0.02}]})"));
+    const MethodChoice glossy_base = choose_method(from_json(kGlossyBase));
     EXPECT_EQ(glossy_base.method, Method::Bdpt);
     EXPECT_GT(glossy_base.bdpt_over_uni, 2.0);
 }
@@ -70,14 +66,57 @@ double relative_variance(const Stack& st, Method m, std::uint64_t n, const Vec3&
     return e.stderr_[0] * e.stderr_[0] * double(n) / (e.mean[0] * e.mean[0]);
 }
 
-// The pilot's premise, without timing: around the mirror uni's relative
+// The pilot's premise, without timing: at that grazing pair uni's relative
 // variance per sample is orders of magnitude above bdpt's (heavy tails), more
 // than any cost ratio between them (bdpt costs 3x-17x a uni sample).
-TEST(MethodChoice, GlossyAroundMirrorVarianceGapExceedsAnyCostRatio) {
-    const Stack st = from_json(kGlossyAroundMirror);
-    const Vec3 wi = direction_from_degrees(30, 0), wo = direction_from_degrees(15, 90);
+TEST(MethodChoice, GlossyBaseVarianceGapExceedsAnyCostRatio) {
+    const Stack st = from_json(kGlossyBase);
+    const Vec3 wi = direction_from_degrees(60, 0), wo = direction_from_degrees(20, 180);
     const double uni = relative_variance(st, Method::Uni, 1 << 18, wi, wo);
     EXPECT_GT(uni, 50.0 * relative_variance(st, Method::Bdpt, 1 << 14, wi, wo));
+}
+
+// Where the second base bounce carries the glossy paths (light at 30
+// degrees), the bounce light alone brings uni to bdpt's order (relative
+// variance per sample 5.4 before it, 280x bdpt's; now ~5x).
+TEST(MethodChoice, GlossyBaseTwoBouncesAreNotHeavyTailedForUni) {
+    const Stack st = from_json(kGlossyBase);
+    const Vec3 wi = direction_from_degrees(30, 0), wo = direction_from_degrees(50, 180);
+    const double uni = relative_variance(st, Method::Uni, 1 << 18, wi, wo);
+    EXPECT_LT(uni, 20.0 * relative_variance(st, Method::Bdpt, 1 << 14, wi, wo));
+}
+
+// Glossy interfaces on both sides of a clear slab, lit through one and seen
+// through the other: before the bounce light, uni's paths reflected inside
+// evaluated the far interface's narrow lobe at the walk's arrival, and its
+// short pilots came out 3.6% low, 11 sigma from bdpt's (heavy tails).
+TEST(MethodChoice, GlossySheetIsNotHeavyTailedForUni) {
+    const Stack st = from_json(R"({"layers": [
+        {"type": "dielectric", "roughness": 0.02},
+        {"type": "medium", "ior": 1.5, "thickness": 0.5, "sigma_t": 0.8, "albedo": 0},
+        {"type": "dielectric", "roughness": 0.02}]})");
+    const Vec3 wi = direction_from_degrees(60, 0), wo = direction_from_degrees(20, 180);
+    EXPECT_LT(relative_variance(st, Method::Uni, 1 << 18, wi, wo),
+              10.0 * relative_variance(st, Method::Bdpt, 1 << 14, wi, wo));
+    const MethodChoice c = choose_method(st);
+    EXPECT_EQ(c.diag.disagreements, 0u);
+    EXPECT_EQ(c.method, Method::Uni);
+}
+
+// A glossy interlayer crossed twice around a smooth mirror: uni samples the
+// exit's light through it at both crossings (the second deep light), and is
+// no longer heavy-tailed there (relative variance ~6000 per sample before).
+TEST(MethodChoice, GlossyInterlayerAroundAMirrorIsNotHeavyTailedForUni) {
+    const Stack st = from_json(R"({"top": {"ior": 1.5}, "layers": [
+        {"type": "dielectric", "roughness": 0.3},
+        {"type": "medium", "ior": 1.5, "thickness": 0.5, "sigma_t": [0.3, 0.8, 1.6], "albedo": [0.9, 0.7, 0.95],
+         "g": 0.3},
+        {"type": "dielectric", "roughness": 0.02},
+        {"type": "medium", "ior": 1.8, "thickness": 0.5, "sigma_t": 0.8, "albedo": 0},
+        {"type": "conductor", "eta": [0.2, 0.92, 1.1], "k": [3.9, 2.45, 2.14], "roughness": 0}]})");
+    const Vec3 wi = direction_from_degrees(30, 0), wo = direction_from_degrees(15, 90);
+    const double uni = relative_variance(st, Method::Uni, 1 << 18, wi, wo);
+    EXPECT_LT(uni, 10.0 * relative_variance(st, Method::Bdpt, 1 << 14, wi, wo));
 }
 
 // The car paint (a glossy coat over a rough inner interface) once gave uni a

@@ -14,7 +14,7 @@
 // Elsewhere an arbiter value of zero is a count that came out zero, not a
 // proof that f vanishes: its error is then the count's (arbiter_for), and a
 // positive estimate below what the walks could resolve passes. Also per class:
-// bdpt reciprocity at one reflection and one transmission pair, no NaN/inf or
+// uni and bdpt reciprocity at one reflection and one transmission pair, no NaN/inf or
 // negative sample and no invalid sample, and no disagreement between the
 // pilots of choose_method; safety-capped walks are reported.
 //
@@ -309,7 +309,8 @@ test::Measured pool(const test::Measured& a, std::uint64_t na, const test::Measu
     const double n1 = double(na), n2 = double(nb), n = n1 + n2;
     test::Measured r;
     for (std::size_t c = 0; c < Spectrum::size(); ++c) {
-        const double v1 = a.stderr_[c] * a.stderr_[c] * n1, v2 = b.stderr_[c] * b.stderr_[c] * n2;  // per-sample variances
+        // Per-sample variances of the two runs.
+        const double v1 = a.stderr_[c] * a.stderr_[c] * n1, v2 = b.stderr_[c] * b.stderr_[c] * n2;
         const double d = a.mean[c] - b.mean[c];
         const double v = ((n1 - 1) * v1 + (n2 - 1) * v2 + n1 * n2 / n * d * d) / (n - 1);
         r.mean[c] = (n1 * a.mean[c] + n2 * b.mean[c]) / n;
@@ -416,8 +417,8 @@ TEST_P(StackGrid, EstimatorsAgreeWithAnalogWalk) {
                 };
                 for (int round = 0; !settled() && total < scaled(e.max_samples, 1 << 11); ++round) {
                     const std::uint64_t more = 3 * total;
-                    const test::Measured x = cone_integral(e, stack, light.wi, cone, more,
-                                                           run_seed(run + "/more" + std::to_string(round)), health[e.name]);
+                    const std::uint64_t seed = run_seed(run + "/more" + std::to_string(round));
+                    const test::Measured x = cone_integral(e, stack, light.wi, cone, more, seed, health[e.name]);
                     m = pool(m, total, x, more);
                     total += more;
                 }
@@ -443,41 +444,57 @@ TEST_P(StackGrid, EstimatorsAgreeWithAnalogWalk) {
         }
     }
 
-    // Reciprocity of bdpt at point values; in transmission f(wi, wo) / eta(wo)^2 = f(wo, wi) / eta(wi)^2
-    // (tests/core/reciprocity_test.cpp derives it).
+    // Reciprocity of uni and bdpt at point values; in transmission f(wi, wo) / eta(wo)^2 = f(wo, wi) / eta(wi)^2
+    // (tests/core/reciprocity_test.cpp derives it). Heavy-tailed estimators get the cones' precision rounds.
     std::vector<std::pair<Vec3, Vec3>> pairs = {{direction_from_degrees(20, 0), direction_from_degrees(45, 160)}};
     if (stack.transmissive()) pairs.push_back({direction_from_degrees(25, 0), direction_from_degrees(140, 200)});
-    const Estimator& bdpt = estimators().back();
-    for (const auto& [u, v] : pairs) {
-        const std::uint64_t n = scaled(kReciprocitySamples, 1 << 10);
-        auto point = [&](const Vec3& wi, const Vec3& wo) {
-            LocalHealth local;
-            const std::string run = name + "/reciprocity/" + std::to_string(wi.z) + "/" + std::to_string(wo.z);
-            const test::Measured m = test::monte_carlo(n, run_seed(run), [&](Rng& rng) {
-                Health& h = local.local();
-                const Spectrum f = bdpt.eval(stack, wi, wo, rng, &h.diag);
-                if (robust::finite_non_negative(f)) return f;
-                ++h.bad;
-                return Spectrum(0.0);
-            });
-            const Health h = combine(local);
-            health["bdpt (reciprocity)"].diag += h.diag;
-            health["bdpt (reciprocity)"].bad += h.bad;
-            return m;
-        };
-        const test::Measured uv = point(u, v), vu = point(v, u);
-        const double su = 1 / (exterior_ior(stack, v) * exterior_ior(stack, v));
-        const double sv = 1 / (exterior_ior(stack, u) * exterior_ior(stack, u));
-        const test::Measured lhs(uv.mean * su, uv.stderr_ * su), rhs(vu.mean * sv, vu.stderr_ * sv);
-        const ::testing::AssertionResult verdict = test::agree(lhs, rhs);
-        EXPECT_TRUE(verdict) << name << ": bdpt reciprocity, wi.z=" << u.z << " wo.z=" << v.z;
-        if (zero) EXPECT_TRUE(exactly_zero(uv.mean) && exactly_zero(vu.mean)) << name << ": reciprocity pair";
-        char buf[160];
-        std::snprintf(buf, sizeof buf, "\t%llu\t0\t%llu\t0\t0\t0\t%.4g\t0\t0\t%s\n", (unsigned long long)n,
-                      (unsigned long long)n, max_z(lhs, rhs), verdict ? "pass" : "FAIL");
-        csv_line(name + "\treciprocity\t" + (u.z * v.z > 0 ? "R" : "T") + " pair\tbdpt\t" + csv_spectrum(lhs.mean) +
-                 "\t" + csv_spectrum(lhs.stderr_) + "\t" + csv_spectrum(rhs.mean) + "\t" + csv_spectrum(rhs.stderr_) +
-                 buf);
+    for (const Estimator* est : {&estimators().front(), &estimators().back()}) {
+        const Estimator& e = *est;
+        const std::string who = e.name + " (reciprocity)";
+        for (const auto& [u, v] : pairs) {
+            auto point = [&](const Vec3& wi, const Vec3& wo, std::uint64_t n, const std::string& round) {
+                LocalHealth local;
+                const std::string run =
+                    name + "/reciprocity/" + e.name + "/" + std::to_string(wi.z) + "/" + std::to_string(wo.z) + round;
+                const test::Measured m = test::monte_carlo(n, run_seed(run), [&](Rng& rng) {
+                    Health& h = local.local();
+                    const Spectrum f = e.eval(stack, wi, wo, rng, &h.diag);
+                    if (robust::finite_non_negative(f)) return f;
+                    ++h.bad;
+                    return Spectrum(0.0);
+                });
+                const Health h = combine(local);
+                health[who].diag += h.diag;
+                health[who].bad += h.bad;
+                return m;
+            };
+            const double su = 1 / (exterior_ior(stack, v) * exterior_ior(stack, v));
+            const double sv = 1 / (exterior_ior(stack, u) * exterior_ior(stack, u));
+            std::uint64_t n = scaled(kReciprocitySamples, 1 << 10);
+            test::Measured uv = point(u, v, n, ""), vu = point(v, u, n, "");
+            auto sides = [&] {
+                return std::pair{test::Measured(uv.mean * su, uv.stderr_ * su),
+                                 test::Measured(vu.mean * sv, vu.stderr_ * sv)};
+            };
+            for (int round = 0; !test::agree(sides().first, sides().second) && n < scaled(e.max_samples, 1 << 11);
+                 ++round) {
+                const std::uint64_t more = 3 * n;
+                uv = pool(uv, n, point(u, v, more, "/more" + std::to_string(round)), more);
+                vu = pool(vu, n, point(v, u, more, "/more" + std::to_string(round)), more);
+                n += more;
+            }
+            const auto [lhs, rhs] = sides();
+            const ::testing::AssertionResult verdict = test::agree(lhs, rhs);
+            EXPECT_TRUE(verdict) << name << ": " << e.name << " reciprocity, wi.z=" << u.z << " wo.z=" << v.z << ", "
+                                 << n << " samples each way";
+            if (zero) EXPECT_TRUE(exactly_zero(uv.mean) && exactly_zero(vu.mean)) << name << ": reciprocity pair";
+            char buf[160];
+            std::snprintf(buf, sizeof buf, "\t%llu\t0\t%llu\t0\t0\t0\t%.4g\t0\t0\t%s\n", (unsigned long long)n,
+                          (unsigned long long)n, max_z(lhs, rhs), verdict ? "pass" : "FAIL");
+            csv_line(name + "\treciprocity\t" + (u.z * v.z > 0 ? "R" : "T") + " pair\t" + e.name + "\t" +
+                     csv_spectrum(lhs.mean) + "\t" + csv_spectrum(lhs.stderr_) + "\t" + csv_spectrum(rhs.mean) + "\t" +
+                     csv_spectrum(rhs.stderr_) + buf);
+        }
     }
 
     // The default method's pilots must never disagree: a disagreement means one estimator misses paths.
