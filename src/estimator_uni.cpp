@@ -287,7 +287,7 @@ private:
     // deep light, interior X only) and reflected by it (the bounce light); and
     // where the deep light can come back to X, the second deep light.
     void prepare_x_lights(Rng& rng) {
-        if (x_iface_ < 0) return;
+        if (x_iface_ < 0 || (deep_slab_ < 0 && !bounce_possible_)) return;
         const double uc = rng.next(), u1 = rng.next(), u2 = rng.next();
         const double vc = rng.next(), v1 = rng.next(), v2 = rng.next();
         if (!has_nee_ || !nee_.reaches(near_slab_)) return;

@@ -2,12 +2,13 @@
 // stack (issue 3: bdpt is the default wherever it is the more efficient).
 //
 // Which one wins depends on the stack far more than on the directions: uni
-// is 2-4x more efficient on rough coats, diffuse bases and thick media, while
-// bdpt wins by 10x to 2000x where uni has only sample-then-evaluate
-// strategies for a chain of glossy events (a glossy base under a smooth or
-// glossy coat, or a glossy coat over a nearly index-matched inner interface,
-// as in the car paint example): there uni's samples are heavy-tailed. The
-// pilot measures that directly instead of guessing it from roughness values.
+// is 2-4x more efficient on rough coats, diffuse bases, thick media and (with
+// its lights at the first scattering interface, docs/unidirectional.md) most
+// glossy stacks, while bdpt wins where uni has only sample-then-evaluate
+// strategies for a chain of glossy events longer than those lights follow
+// (three reflections off a glossy base under a smooth coat): there uni's
+// samples are heavy-tailed. The pilot measures that directly instead of
+// guessing it from roughness values.
 #include <algorithm>
 #include <cmath>
 #include <vector>
