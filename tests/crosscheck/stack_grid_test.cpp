@@ -21,9 +21,10 @@
 // Power: sample counts follow from short pilot runs (discarded, so that the
 // counts of the tested run depend on nothing it measures): 2% relative error
 // for the arbiter on the dimmest cone that is not tiny, capped at kMaxWalks
-// walks, and 1.5% for each estimator on each cone. Where the cap does not bind
-// a 10% bias is a 4-sigma failure; on dim cones the cap leaves the arbiter at
-// 3-7%, and only larger biases fail there.
+// walks, and for each estimator on each cone 1.5% in the full grid, 2% in the
+// reduced one (CI's 30-minute budget). Where the cap does not bind a 10% bias
+// (11% in the reduced grid) is a 4-sigma failure; on dim cones the cap leaves
+// the arbiter at 3-7%, and only larger biases fail there.
 //
 // Environment: STRATA_GRID=full selects the full grid (scripts/crosscheck);
 // STRATA_TEST_SCALE multiplies every sample count, and below 1 (the sanitizer
@@ -68,8 +69,11 @@ namespace {
 constexpr double kConeHalfAngleDeg = 5;
 /// Relative standard errors aimed at: the analog walk is the expensive side
 /// (its walks are shared by every cone of a light, but few land in any one),
-/// so the estimators, cheap per cone, are pushed further: sqrt(2^2 + 1.5^2) = 2.5%.
-constexpr double kArbiterRel = 0.02, kEstimatorRel = 0.015;
+/// so the estimators, cheap per cone, are pushed further in the full grid:
+/// sqrt(2^2 + 1.5^2) = 2.5%. The reduced grid, run by CI, aims at 2% (2.8%
+/// combined) for 0.56x the estimators' samples.
+constexpr double kArbiterRel = 0.02;
+double estimator_rel();
 /// Cone values below this are "tiny" (f|cos| averaging below ~0.004 per sr):
 /// still compared, but they set no sample counts and are left out of the power figures.
 constexpr double kTiny = 1e-4;
@@ -96,6 +100,7 @@ bool full_grid_requested() {
     return g && std::string(g) == "full";
 }
 std::vector<grid::StackClass> classes() { return full_grid_requested() ? grid::full_grid() : grid::reduced_grid(); }
+double estimator_rel() { return full_grid_requested() ? 0.015 : 0.02; }
 
 /// FNV-1a of "class/run": every run's seed follows its class and its own name
 /// (light, cone, estimator, pilot or main), not its place in the grid or in the
@@ -397,12 +402,12 @@ TEST_P(StackGrid, EstimatorsAgreeWithAnalogWalk) {
                 EXPECT_EQ(t.hits, 0u) << where << ": only specular paths, yet the analog walk counted non-delta exits "
                                       << test::to_string(t.value.mean);
             for (const Estimator& e : estimators()) {
-                // Estimator: samples for kEstimatorRel from a pilot, within [kMinSamples, kMaxSamples].
+                // Estimator: samples for estimator_rel() from a pilot, within [kMinSamples, kMaxSamples].
                 const auto t1 = std::chrono::steady_clock::now();
                 const std::uint64_t p = scaled(kPilotSamples, 1 << 8);
                 const std::string run = name + "/" + light.what + "/" + cone.what + "/" + e.name;
                 const auto pe = cone_integral(e, stack, light.wi, cone, p, run_seed(run + "/pilot"), health[e.name]);
-                const std::uint64_t n = samples_for(kEstimatorRel, worst_rel(pe), p, scaled(kMinSamples, 1 << 10),
+                const std::uint64_t n = samples_for(estimator_rel(), worst_rel(pe), p, scaled(kMinSamples, 1 << 10),
                                                     scaled(kMaxSamples, 1 << 11));
                 test::Measured m = cone_integral(e, stack, light.wi, cone, n, run_seed(run + "/main"), health[e.name]);
                 // A pilot understates a heavy-tailed estimator's error (uni where a glossy
@@ -413,7 +418,7 @@ TEST_P(StackGrid, EstimatorsAgreeWithAnalogWalk) {
                 // of the last run. A real bias only grows more significant with more samples.
                 std::uint64_t total = n;
                 auto settled = [&] {
-                    return precision(m, t.value) <= kEstimatorRel && (zero || test::agree(arbiter_for(t, m, walks), m));
+                    return precision(m, t.value) <= estimator_rel() && (zero || test::agree(arbiter_for(t, m, walks), m));
                 };
                 for (int round = 0; !settled() && total < scaled(e.max_samples, 1 << 11); ++round) {
                     const std::uint64_t more = 3 * total;
