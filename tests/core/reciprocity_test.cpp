@@ -99,3 +99,27 @@ TEST(Reciprocity, TransmissionFollowsTheEtaSquaredRelation) {
     }
     EXPECT_EQ(compared, 6);
 }
+
+// A glossy top over an absorbing slab, a smooth interface, a clear slab and an
+// index-matched bottom (the grid class glossy0.02|absorb|smooth|clear|matched0.3),
+// seen through the bottom. The walk started at the top transmits on the top's
+// narrow lobe, and the smooth interface reflects it back; paths whose first
+// top event lies off that lobe and whose reflection at the top lies on its
+// own were practically never sampled before the bounce light (the walk from
+// the top came out 0.42% low here, 34 standard errors, against the walk from the
+// bottom and bdpt).
+TEST(Reciprocity, GlossyTopOverASmoothInterfaceFromBothSides) {
+    const Stack stack = test::stack_from_json(R"({"bottom": {"ior": 1.8}, "layers": [
+        {"type": "dielectric", "roughness": 0.02},
+        {"type": "medium", "ior": 1.5, "thickness": 0.5, "sigma_t": 0.8, "albedo": 0},
+        {"type": "dielectric", "roughness": 0},
+        {"type": "medium", "ior": 1.8, "thickness": 0.5, "sigma_t": 0},
+        {"type": "dielectric", "roughness": 0.3}]})");
+    const Vec3 top = direction_from_degrees(25, 0), bottom = direction_from_degrees(140, 200);
+    const Estimate down = test::run_eval(stack, top, bottom, 1 << 18, 7);  // walks from the bottom
+    const Estimate up = test::run_eval(stack, bottom, top, 1 << 18, 8);    // walks from the top
+    const double s_down = 1.0 / (1.8 * 1.8), s_up = 1.0;
+    const test::Measured lhs(down.mean * s_down, down.stderr_ * s_down), rhs(up.mean * s_up, up.stderr_ * s_up);
+    EXPECT_GT(lhs.mean.max(), 0);
+    EXPECT_TRUE(test::agree(lhs, rhs));
+}
