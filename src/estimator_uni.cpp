@@ -298,8 +298,10 @@ private:
         // walk's strategy at X for these paths.
         x_exit_q_ = exit_.delta() ? 1.0 : exit_density(nee_pdf_, nee_cos_, near_slab_, -dx);
         const Spectrum carried = nee_weight_ * at_x;
-        if (deep_slab_ >= 0) sample_x_light(deep_, dx, carried, Lobes::Transmission, deep_slab_, eta_deep_, uc, u1, u2);
-        if (bounce_possible_) sample_x_light(bounce_, dx, carried, Lobes::Reflection, near_slab_, eta_near_, vc, v1, v2);
+        if (deep_slab_ >= 0)
+            sample_x_light(deep_, dx, carried, Lobes::Transmission, deep_slab_, eta_deep_, uc, u1, u2);
+        if (bounce_possible_)
+            sample_x_light(bounce_, dx, carried, Lobes::Reflection, near_slab_, eta_near_, vc, v1, v2);
         if (!deep2_possible_) return;
         const double wc = rng.next(), w1 = rng.next(), w2 = rng.next();
         if (!deep_.on || !deep_.chain.reaches(deep_slab_)) return;
