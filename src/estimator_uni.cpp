@@ -34,9 +34,12 @@ constexpr double kBounceAlpha = 0.1;
 //    chain of its momentum, evaluates the exit's f (the walk's strategy).
 // Where the exit's run of delta layers ends at a scattering interface X, the
 // exit's light arriving there is also sampled by X once per walk, each way X
-// scatters it: transmitted beyond an interior X (the deep light) and
-// reflected back toward the exit (the bounce light). Vertices the sampled
-// light reaches connect to it, so X is sampled from the exit's side instead
+// scatters it: transmitted beyond an interior X (the deep light) and, where
+// X is glossy, reflected back toward the exit (the bounce light); the deep
+// light that comes back to X is sampled by X once more, through it (the
+// second deep light) and, glossy X, reflected by it (the reflected deep
+// light). Vertices the sampled light reaches connect to it, so X is sampled
+// from the exit's side instead
 // of evaluated at the walk's arbitrary arrival, which matters when X is
 // glossy. The strategies that can produce a path are combined by the power
 // heuristic, their densities expressed per solid angle at the vertices whose
@@ -45,12 +48,14 @@ class UniEstimator {
 public:
     UniEstimator(const Stack& stack, const Vec3& w_target, TransportMode mode, SpecularChain& nee_chain,
                  SpecularChain& hit_chain, SpecularChain& deep_chain, SpecularChain& deep2_chain,
-                 SpecularChain& bounce_chain, std::optional<ScatteredDirection>* sampled)
+                 SpecularChain& bounce_chain, SpecularChain& deep_bounce_chain,
+                 std::optional<ScatteredDirection>* sampled)
         : stack_(stack), w_target_(w_target), mode_(mode), exit_top_(w_target.z > 0),
           exit_iface_(exit_top_ ? 0 : stack.num_interfaces() - 1), exit_(stack.interface(exit_iface_)),
           exit_slab_(exit_top_ ? 0 : stack.num_slabs() - 1),
           eta_exit_(stack.num_slabs() > 0 ? stack.slab(exit_slab_).ior : 1.0), nee_(nee_chain), hit_(hit_chain),
-          sampled_(sampled), deep_{deep_chain}, deep2_{deep2_chain}, bounce_{bounce_chain} {
+          sampled_(sampled), deep_{deep_chain}, deep2_{deep2_chain}, bounce_{bounce_chain},
+          deep_bounce_{deep_bounce_chain} {
         // X, where the exit's run of delta layers ends at a scattering interface.
         // Set whatever a walk samples: the other strategies' MIS weights depend on
         // whether the lights at X could produce a path.
@@ -67,6 +72,7 @@ public:
             // Light beyond X can come back to it when something there reflects specularly.
             const Stack::DeltaRun r = stack.delta_run_from(deep_slab_, exit_top_);
             deep2_possible_ = r.slabs > 1 || r.closed;
+            deep_bounce_possible_ = deep2_possible_ && bounce_possible_;
         }
     }
 
@@ -111,10 +117,11 @@ public:
                 if (has_above) connect_x(v, above, L->down, *L);
                 if (has_below) connect_x(v, below, !L->down, *L);
             }
-        if (deep2_.on) {
-            if (has_above) connect_deep2(v, above, deep2_.down);
-            if (has_below) connect_deep2(v, below, !deep2_.down);
-        }
+        for (const XLight* L : {&deep2_, &deep_bounce_})
+            if (L->on) {
+                if (has_above) connect_second(v, above, L->down, *L);
+                if (has_below) connect_second(v, below, !L->down, *L);
+            }
     }
 
     void scattered(const WalkVertex& v, const WalkScatter& s) {
@@ -130,14 +137,21 @@ public:
         prev2_jacobian_ = prev_jacobian_;
         prev_pdf_ = s.pdf;
         prev_jacobian_ = sqr(stack_.slab(s.slab).ior) * std::abs(s.w_out.z);
-        prev_deep2_ = 0;
-        if (deep2_possible_ && v.iface == x_iface_ && prev2_pdf_ > 0 && s.slab == deep_slab_ &&
-            slab_toward(stack_, x_iface_, -v.w_in) == near_slab_) {
-            // X crossed from the exit's side: the second deep light's density of the
-            // arrival, per solid angle at the vertex before (see connect_deep2).
+        prev_second_ = 0;
+        if (deep2_possible_ && v.iface == x_iface_ && prev2_pdf_ > 0 && s.slab == deep_slab_) {
+            // X left toward the deep light's side after a scattering vertex: crossed from
+            // the exit's side, the second deep light's density of the arrival; reflected
+            // on the far side, the reflected deep light's; per solid angle at the vertex
+            // before (see connect_second).
             const Vec3 wb = -v.w_in;
-            prev_deep2_ = stack_.interface(x_iface_).pdf(s.w_out, wb, Lobes::Transmission) * prev2_jacobian_ /
-                          (sqr(eta_near_) * std::abs(wb.z));
+            const int from = slab_toward(stack_, x_iface_, wb);
+            const Interface& I = stack_.interface(x_iface_);
+            if (from == near_slab_)
+                prev_second_ = I.pdf(s.w_out, wb, Lobes::Transmission) * prev2_jacobian_ /
+                               (sqr(eta_near_) * std::abs(wb.z));
+            else if (from == deep_slab_ && deep_bounce_possible_)
+                prev_second_ = I.pdf(s.w_out, wb, Lobes::Reflection) * prev2_jacobian_ /
+                               (sqr(eta_deep_) * std::abs(wb.z));
         }
     }
 
@@ -215,7 +229,7 @@ private:
         if (x == AtX::None) return power_heuristic(mine, other);
         const double eta = x == AtX::Deep ? eta_deep_ : eta_near_;
         const double s = q * arrival_density(x_rev, eta, -v.w_in);
-        const double fourth = x == AtX::Deep ? s * prev_deep2_ : 0.0;
+        const double fourth = x == AtX::Deep ? s * prev_second_ : 0.0;
         const double common = fourth > 0 ? prev2_pdf_ : 1.0;
         return deep_weight(prev_pdf_ * mine, prev_pdf_ * other, s, fourth, common);
     }
@@ -304,11 +318,15 @@ private:
             sample_x_light(bounce_, dx, carried, Lobes::Reflection, near_slab_, eta_near_, vc, v1, v2);
         if (!deep2_possible_) return;
         const double wc = rng.next(), w1 = rng.next(), w2 = rng.next();
+        const double bc = rng.next(), b1 = rng.next(), b2 = rng.next();
         if (!deep_.on || !deep_.chain.reaches(deep_slab_)) return;
         const Spectrum back = deep_.chain.weight(stack_, deep_slab_, stack_.depth(x_iface_), false);
         if (back.is_black()) return;
         const Vec3 db = deep_.chain.direction(stack_, deep_slab_, false);  // heading back to X
-        sample_x_light(deep2_, db, deep_.weight * back, Lobes::Transmission, near_slab_, eta_near_, wc, w1, w2);
+        const Spectrum returned = deep_.weight * back;
+        sample_x_light(deep2_, db, returned, Lobes::Transmission, near_slab_, eta_near_, wc, w1, w2);
+        if (deep_bounce_possible_)
+            sample_x_light(deep_bounce_, db, returned, Lobes::Reflection, deep_slab_, eta_deep_, bc, b1, b2);
     }
 
     // The walk's density at X of turning L's reverse toward the exit's light,
@@ -327,13 +345,16 @@ private:
         // exit's at X, and the walk's at both (rough exit).
         const double s = x_exit_q_ * light_density(L, slab, d);
         const double c = e.pdf * x_exit_q_, a = e.pdf * walk_through(L);
-        // At X itself, crossed from the exit's side after a scattering vertex
-        // toward the deep light: the second deep light can produce the path too.
+        // At X itself after a scattering vertex, toward the deep light: crossed from
+        // the exit's side, the second deep light can produce the path too; reflected
+        // on the far side, the reflected deep light.
         double c2 = 0;
         const Vec3 wb = -v.w_in;
-        if (&L == &deep_ && deep2_possible_ && v.iface == x_iface_ && prev_pdf_ > 0 &&
-            slab_toward(stack_, x_iface_, wb) == near_slab_)
-            c2 = s * arrival_density(e.pdf_rev, eta_near_, wb);
+        if (&L == &deep_ && deep2_possible_ && v.iface == x_iface_ && prev_pdf_ > 0) {
+            const int from = slab_toward(stack_, x_iface_, wb);
+            if (from == near_slab_) c2 = s * arrival_density(e.pdf_rev, eta_near_, wb);
+            else if (from == deep_slab_ && deep_bounce_possible_) c2 = s * arrival_density(e.pdf_rev, eta_deep_, wb);
+        }
         const double wt = deep_weight(s, a, c, c2, c2 > 0 ? prev_pdf_ : 1.0);
         f += v.beta * e.value * C * L.weight * wt;
     }
@@ -346,26 +367,26 @@ private:
         return sum > 0 ? m * m / sum : 0.0;
     }
 
-    // NEE from v on the exit's side of X to the second deep light: the deep
-    // light come back to X from beyond it (after a specular reflection there,
-    // e.g. off a smooth mirror), sampled through X again toward the exit.
-    // Densities of the (v, X first crossing, X second crossing) directions:
-    // this strategy's (X sampled at both crossings), the deep light's (X's
-    // first crossing evaluated), the walk's to X and through it with the
-    // exit's light at the second crossing, and the walk's at all three (rough
-    // exit).
-    void connect_deep2(const WalkVertex& v, int slab, bool away) {
-        const Spectrum C = deep2_.chain.weight(stack_, slab, v.z, away);
+    // NEE from v to a light that met X twice: the deep light come back to X
+    // from beyond it (after a specular reflection there, e.g. off a smooth
+    // mirror) and sampled by X again, through it toward the exit (the second
+    // deep light, L = deep2_) or reflected back beyond it (the reflected deep
+    // light, L = deep_bounce_). Densities of the (v, X's first event, X's
+    // second event) directions, in the walk's order: this strategy's (X
+    // sampled at both), the deep light's (X's first event evaluated), the
+    // walk's to X and on through its first event with the exit's light at the
+    // second, and the walk's at all three (rough exit).
+    void connect_second(const WalkVertex& v, int slab, bool away, const XLight& L) {
+        const Spectrum C = L.chain.weight(stack_, slab, v.z, away);
         if (C.is_black()) return;
-        const Vec3 d = -deep2_.chain.direction(stack_, slab, away);
+        const Vec3 d = -L.chain.direction(stack_, slab, away);
         const VertexEval e = evaluate_vertex(v, d);
         if (e.value.is_black()) return;
-        const double light = x_exit_q_ * deep_.pdf;  // the exit's light sampled through X's first crossing
-        const double mine = light * light_density(deep2_, slab, d);
-        const double b = e.pdf * light, c = e.pdf * deep2_.walk_pdf * x_exit_q_,
-                     a = e.pdf * deep2_.walk_pdf * walk_through(deep_);
+        const double light = x_exit_q_ * deep_.pdf;  // the exit's light sampled through X's last crossing
+        const double mine = light * light_density(L, slab, d);
+        const double b = e.pdf * light, c = e.pdf * L.walk_pdf * x_exit_q_, a = e.pdf * L.walk_pdf * walk_through(deep_);
         const double wt = deep_weight(mine, b, c, a, 1.0);
-        f += v.beta * e.value * C * deep2_.weight * wt;
+        f += v.beta * e.value * C * L.weight * wt;
     }
 
     const Stack& stack_;
@@ -387,13 +408,14 @@ private:
     // samples: the weights of the other strategies need them.
     int x_iface_ = -1, near_slab_ = -1, deep_slab_ = -1;
     double eta_near_ = 1, eta_deep_ = 1;
-    bool deep2_possible_ = false, bounce_possible_ = false;
+    bool deep2_possible_ = false, bounce_possible_ = false, deep_bounce_possible_ = false;
     double x_exit_q_ = 0;  // the exit side's density of X's direction toward the exit
-    XLight deep_, deep2_, bounce_;
+    XLight deep_, deep2_, bounce_, deep_bounce_;
     // The walk's last two scattering vertices: their densities, eta^2 |cos| of
-    // their directions, and, when the last one crossed X from the exit's side,
-    // the second deep light's density of the arrival there.
-    double prev_pdf_ = 0, prev_jacobian_ = 0, prev2_pdf_ = 0, prev2_jacobian_ = 0, prev_deep2_ = 0;
+    // their directions, and, when the last one left X toward the deep side
+    // (crossing it or reflecting there), the density that the second or the
+    // reflected deep light gives the arrival there.
+    double prev_pdf_ = 0, prev_jacobian_ = 0, prev2_pdf_ = 0, prev2_jacobian_ = 0, prev_second_ = 0;
     bool all_delta_ = true;
 };
 
@@ -443,9 +465,10 @@ Spectrum walk_with_nee(const Stack& stack, const Vec3& w_start, const Vec3& w_ta
     if (n == 1 && !sampled) return f;
 
     // Per-thread chain storage: no allocation per sample once grown.
-    thread_local SpecularChain nee_chain, hit_chain, deep_chain, deep2_chain, bounce_chain;
+    thread_local SpecularChain nee_chain, hit_chain, deep_chain, deep2_chain, bounce_chain, deep_bounce_chain;
     if (n > 1) f += through_chain(stack, w_start, w_target, mode, hit_chain);
-    UniEstimator est(stack, w_target, mode, nee_chain, hit_chain, deep_chain, deep2_chain, bounce_chain, sampled);
+    UniEstimator est(stack, w_target, mode, nee_chain, hit_chain, deep_chain, deep2_chain, bounce_chain,
+                     deep_bounce_chain, sampled);
     if (n > 1) est.prepare(rng);
     const WalkPurpose purpose = sampled ? WalkPurpose::Sample : WalkPurpose::Estimate;
     random_walk(stack, w_start, mode, purpose, rng, opt, opt.safety_cap, diag, est);
