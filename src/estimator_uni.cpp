@@ -145,13 +145,11 @@ public:
             // before (see connect_second).
             const Vec3 wb = -v.w_in;
             const int from = slab_toward(stack_, x_iface_, wb);
-            const Interface& I = stack_.interface(x_iface_);
-            if (from == near_slab_)
-                prev_second_ = I.pdf(s.w_out, wb, Lobes::Transmission) * prev2_jacobian_ /
-                               (sqr(eta_near_) * std::abs(wb.z));
-            else if (from == deep_slab_ && deep_bounce_possible_)
-                prev_second_ = I.pdf(s.w_out, wb, Lobes::Reflection) * prev2_jacobian_ /
-                               (sqr(eta_deep_) * std::abs(wb.z));
+            if (const double eta = second_light_eta(from); eta > 0) {
+                const Lobes lobe = from == near_slab_ ? Lobes::Transmission : Lobes::Reflection;
+                prev_second_ = stack_.interface(x_iface_).pdf(s.w_out, wb, lobe) * prev2_jacobian_ /
+                               (sqr(eta) * std::abs(wb.z));
+            }
         }
     }
 
@@ -218,6 +216,15 @@ private:
         const int from = slab_toward(stack_, x_iface_, -v.w_in);
         if (from == near_slab_) return bounce_possible_ ? AtX::Bounce : AtX::None;
         return from == deep_slab_ && deep_slab_ >= 0 ? AtX::Deep : AtX::None;
+    }
+    // A walk at X that arrived from slab `from` and leaves toward the deep
+    // side could also have been produced by a light that met X twice: crossing
+    // X from the exit's side, the second deep light; reflecting on the deep
+    // side, the reflected deep light. The index of the slab of that arrival,
+    // or 0 when no such light exists.
+    double second_light_eta(int from) const {
+        if (from == near_slab_) return eta_near_;
+        return from == deep_slab_ && deep_bounce_possible_ ? eta_deep_ : 0.0;
     }
     // Power-heuristic weight of the walk's last step toward the exit (NEE or
     // the walk's own direction) at v: `mine` and `other` are this strategy's
@@ -350,11 +357,9 @@ private:
         // on the far side, the reflected deep light.
         double c2 = 0;
         const Vec3 wb = -v.w_in;
-        if (&L == &deep_ && deep2_possible_ && v.iface == x_iface_ && prev_pdf_ > 0) {
-            const int from = slab_toward(stack_, x_iface_, wb);
-            if (from == near_slab_) c2 = s * arrival_density(e.pdf_rev, eta_near_, wb);
-            else if (from == deep_slab_ && deep_bounce_possible_) c2 = s * arrival_density(e.pdf_rev, eta_deep_, wb);
-        }
+        if (&L == &deep_ && deep2_possible_ && v.iface == x_iface_ && prev_pdf_ > 0)
+            if (const double eta = second_light_eta(slab_toward(stack_, x_iface_, wb)); eta > 0)
+                c2 = s * arrival_density(e.pdf_rev, eta, wb);
         const double wt = deep_weight(s, a, c, c2, c2 > 0 ? prev_pdf_ : 1.0);
         f += v.beta * e.value * C * L.weight * wt;
     }
