@@ -15,13 +15,13 @@ namespace {
 
 constexpr double sqr(double x) { return x * x; }
 
-// The bounce light is sampled where X is glossy (roughness below this on
-// either axis): there evaluating X at the walk's arrival is heavy-tailed.
-// At a rougher X it only adds work and a strategy no better than the others
-// (a coated conductor with X = base, docs/unidirectional.md: relative
-// variance per sample x0.30 at base roughness 0.02, x0.59 at 0.05, x0.96 at
-// 0.1, x1.31 at 0.2, for ~15-40% more time per sample).
-constexpr double kBounceAlpha = 0.1;
+// The bounce light is sampled where X is glossy (kGlossyAlpha): there
+// evaluating X at the walk's arrival is heavy-tailed. At a rougher X it only
+// adds work and a strategy no better than the others (a coated conductor
+// with X = base, docs/unidirectional.md: relative variance per sample x0.30
+// at base roughness 0.02, x0.59 at 0.05, x0.96 at 0.1, x1.31 at 0.2, for
+// ~15-40% more time per sample).
+constexpr double kBounceAlpha = kGlossyAlpha;
 
 // Connects the walk's scattering vertices to w_target through the exit
 // (docs/unidirectional.md). The exit's chain (SpecularChain) carries light, in

@@ -8,7 +8,9 @@
 // strategies for a chain of glossy events longer than those lights follow
 // (three reflections off a glossy base under a smooth coat): there uni's
 // samples are heavy-tailed. The pilot measures that directly instead of
-// guessing it from roughness values.
+// guessing it from roughness values, except on near-specular stacks (every
+// vertex glossy), where uni's deficit hides in samples too rare for a pilot
+// and bdpt is the rule.
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -110,6 +112,20 @@ PilotComparison compare_pilots(const Estimate& u, const Estimate& b) {
     return r;
 }
 
+bool near_specular(const Stack& stack) {
+    if (stack.num_interfaces() < 2) return false;
+    for (int k = 0; k < stack.num_slabs(); ++k)
+        if (stack.slab(k).scatters()) return false;
+    bool glossy = false;
+    for (int i = 0; i < stack.num_interfaces(); ++i) {
+        if (stack.interface(i).delta()) continue;
+        const InterfaceDesc& d = stack.desc().interfaces[std::size_t(i)];
+        if (d.kind == InterfaceDesc::Kind::Diffuse || std::min(d.alpha_x, d.alpha_y) >= kGlossyAlpha) return false;
+        glossy = true;
+    }
+    return glossy;
+}
+
 MethodChoice choose_method(const Stack& stack, double min_gain) {
     MethodChoice choice;
     std::vector<std::pair<Vec3, Vec3>> pairs = {
@@ -117,7 +133,14 @@ MethodChoice choose_method(const Stack& stack, double min_gain) {
         {direction_from_degrees(10, 0), direction_from_degrees(70, 90)},
         {direction_from_degrees(60, 0), direction_from_degrees(20, 180)},
     };
-    if (stack.transmissive()) pairs.push_back({direction_from_degrees(30, 0), direction_from_degrees(140, 200)});
+    // Light from below is a different estimate for uni (another exit, another
+    // X): a stack that transmits gets a pair through it each way and a
+    // reflection from below.
+    if (stack.transmissive()) {
+        pairs.push_back({direction_from_degrees(30, 0), direction_from_degrees(140, 200)});
+        pairs.push_back({direction_from_degrees(140, 200), direction_from_degrees(30, 0)});
+        pairs.push_back({direction_from_degrees(150, 0), direction_from_degrees(130, 180)});
+    }
     double log_sum = 0;
     std::uint64_t seed = 0x9170;
     for (const auto& [wi, wo] : pairs) {
@@ -134,7 +157,8 @@ MethodChoice choose_method(const Stack& stack, double min_gain) {
     }
     if (choice.pairs == 0) return choice;  // f is zero (all-delta stacks): nothing to choose
     choice.bdpt_over_uni = std::exp(log_sum / choice.pairs);
-    choice.method = choice.bdpt_over_uni > min_gain ? Method::Bdpt : Method::Uni;
+    choice.near_specular = near_specular(stack);
+    choice.method = choice.near_specular || choice.bdpt_over_uni > min_gain ? Method::Bdpt : Method::Uni;
     return choice;
 }
 

@@ -6,8 +6,10 @@
 // below differ by 5x to 200x in efficiency, far from the threshold.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <string>
 
+#include "crosscheck/stack_grid.h"
 #include "strata/estimators.h"
 #include "strata/material_io.h"
 #include "support/stats.h"
@@ -25,7 +27,7 @@ TEST(MethodChoice, IsDeterministic) {
     const MethodChoice a = choose_method(st), b = choose_method(st);
     EXPECT_EQ(a.method, b.method);
     EXPECT_EQ(a.bdpt_over_uni, b.bdpt_over_uni);
-    EXPECT_EQ(a.pairs, 4);  // a transmissive stack gets the transmission pair too
+    EXPECT_EQ(a.pairs, 6);  // a transmissive stack gets a pair through it each way and one lit from below
 }
 
 // A glossy base under a smooth coat. The light the coat reflects back down
@@ -89,7 +91,11 @@ TEST(MethodChoice, GlossyBaseTwoBouncesAreNotHeavyTailedForUni) {
 // Glossy interfaces on both sides of a clear slab, lit through one and seen
 // through the other: before the bounce light, uni's paths reflected inside
 // evaluated the far interface's narrow lobe at the walk's arrival, and its
-// short pilots came out 3.6% low, 11 sigma from bdpt's (heavy tails).
+// short pilots came out 3.6% low, 11 sigma from bdpt's (heavy tails). uni is
+// no longer heavy-tailed on this sheet, but the sheet is near-specular and
+// gets bdpt by rule: the same sheet under a matched top (grid class
+// matched0.3|clear|glossy0.02|absorb|glossy0.02) still has uni 5% low in
+// reflection (z 6.6), and no pilot would see it (NearSpecularStacksGetBdpt).
 TEST(MethodChoice, GlossySheetIsNotHeavyTailedForUni) {
     const Stack st = from_json(R"({"layers": [
         {"type": "dielectric", "roughness": 0.02},
@@ -100,7 +106,8 @@ TEST(MethodChoice, GlossySheetIsNotHeavyTailedForUni) {
               10.0 * relative_variance(st, Method::Bdpt, 1 << 14, wi, wo));
     const MethodChoice c = choose_method(st);
     EXPECT_EQ(c.diag.disagreements, 0u);
-    EXPECT_EQ(c.method, Method::Uni);
+    EXPECT_TRUE(c.near_specular);
+    EXPECT_EQ(c.method, Method::Bdpt);
 }
 
 // A glossy interlayer crossed twice around a smooth mirror: uni samples the
@@ -130,6 +137,78 @@ TEST(MethodChoice, CarPaintIsUniSinceTheDeepLight) {
     const double bdpt = relative_variance(st, Method::Bdpt, 1 << 14, wi, wo);
     EXPECT_LT(uni, 10.0 * bdpt);
     EXPECT_EQ(choose_method(st).method, Method::Uni);
+}
+
+// Near-specular stacks (every vertex where light can scatter a glossy
+// interface) get bdpt whatever the pilots say: there off-specular light comes
+// from paths of many glossy events, any one of which may take the whole
+// deviation, and uni samples only the last few from the exit's side. Its
+// deficit hides in samples too rare for a pilot. Measured with 2^21-2^22
+// samples per estimate (red channel, bdpt's standard error 0.02-0.2%):
+//  - smooth|clear|glossy0.02|clear|mirror, 60 -> 20: uni 4.1% low, no closer
+//    at 2^22 samples than at 2^20 (its standard error stays 0.6%);
+//  - smooth|clear|glossy0.02|absorb|mirror, 60 -> 20: uni 1.1% low (22 sigma);
+//  - glossy0.02|absorb|glossy0.02|clear|matched0.3, 140 -> 25: 4.8% low.
+// The rule is structural; this checks it against the grid's own description
+// of every class (tests/crosscheck/stack_grid.h), not the library's.
+TEST(MethodChoice, NearSpecularStacksGetBdpt) {
+    namespace grid = test::grid;
+    using grid::Iface;
+    using grid::Slab;
+    int near = 0;
+    for (const grid::StackClass& sc : grid::full_grid()) {
+        bool expected = sc.interfaces.size() >= 2;
+        bool glossy = false;
+        for (Iface f : sc.interfaces) {
+            if (f == Iface::Rough || f == Iface::RoughConductor || f == Iface::Diffuse) expected = false;
+            glossy = glossy || f == Iface::Glossy;
+        }
+        for (Slab k : sc.slabs)
+            if (k == Slab::Scattering || k == Slab::Chromatic) expected = false;
+        expected = expected && glossy;
+        EXPECT_EQ(near_specular(Stack(sc.desc())), expected) << sc.name();
+        near += expected;
+    }
+    EXPECT_GT(near, 100);  // the rule is not vacuous: 2184 classes, 130 of them near-specular
+    // The glossy base under a smooth coat (the pilots pick bdpt too), and a
+    // glossy coat over a rough base (not near-specular: the pilots decide).
+    EXPECT_TRUE(near_specular(from_json(kGlossyBase)));
+    EXPECT_FALSE(near_specular(example("car-paint.json")));
+    EXPECT_FALSE(near_specular(example("coated-gold.json")));
+    // One glossy interface alone: nothing to chain, and both estimators are exact.
+    EXPECT_FALSE(near_specular(from_json(R"({"layers": [{"type": "dielectric", "roughness": 0.02}]})")));
+    for (const char* name : {"smooth|clear|glossy0.02|clear|mirror", "glossy0.02|absorb|glossy0.02|clear|matched0.3",
+                             "smooth|clear|glossy0.02|absorb|mirror"}) {
+        const auto all = grid::full_grid();
+        const auto it = std::find_if(all.begin(), all.end(), [&](const auto& c) { return c.name() == name; });
+        ASSERT_NE(it, all.end()) << name;
+        const MethodChoice c = choose_method(Stack(it->desc()));
+        EXPECT_TRUE(c.near_specular) << name;
+        EXPECT_EQ(c.method, Method::Bdpt) << name;
+    }
+}
+
+// Light from below is another estimate for uni (another exit, another X),
+// so a transmissive stack gets pilots lit from below too. Through this one
+// (a glossy top, a rough interface between indices 1.5 and 1.8, a dense
+// exterior below) from below, uni's walk from the top must pick the rough
+// interface's weak reflection (Fresnel ~0.4%) before the light trapped by
+// total internal reflection under the top reaches it: relative variance per
+// sample ~3600, against bdpt's ~0.6. Lit from above only, the pilots saw
+// none of it and picked uni.
+TEST(MethodChoice, PilotsLitFromBelowCatchUnisHeavyTails) {
+    const Stack st = from_json(R"({"top": {"ior": 1.0}, "bottom": {"ior": 1.8}, "layers": [
+        {"type": "dielectric", "roughness": 0.02},
+        {"type": "medium", "ior": 1.5, "thickness": 0.5, "sigma_t": 0},
+        {"type": "dielectric", "roughness": 0.3},
+        {"type": "medium", "ior": 1.8, "thickness": 0.5, "sigma_t": 0},
+        {"type": "dielectric", "roughness": 0.3}]})");
+    const Vec3 wi = direction_from_degrees(140, 200), wo = direction_from_degrees(30, 0);
+    EXPECT_GT(relative_variance(st, Method::Uni, 1 << 18, wi, wo),
+              100.0 * relative_variance(st, Method::Bdpt, 1 << 14, wi, wo));
+    const MethodChoice c = choose_method(st);
+    EXPECT_FALSE(c.near_specular);
+    EXPECT_EQ(c.method, Method::Bdpt);
 }
 
 TEST(MethodChoice, ZeroValuedStacksKeepUni) {
