@@ -150,3 +150,32 @@ TEST(Cli, PurelySpecularMaterialsSayWhyFIsZero) {
     EXPECT_EQ(p.out.find("specular"), std::string::npos) << p.out;
     std::remove(path.c_str());
 }
+
+// A near-specular material (a glossy interlayer between a smooth coat and a
+// mirror): auto gives bdpt, and an explicit uni, which comes out a few
+// percent low there, is run as asked but with a warning on stderr.
+TEST(Cli, ExplicitUniOnANearSpecularMaterialWarns) {
+    const std::string file = ::testing::TempDir() + "strata-near-specular.json";
+    {
+        std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(file.c_str(), "w"), std::fclose);
+        ASSERT_TRUE(f);
+        std::fputs(R"({"layers": [{"type": "dielectric", "roughness": 0},
+            {"type": "medium", "ior": 1.5, "thickness": 0.5},
+            {"type": "dielectric", "roughness": 0.02},
+            {"type": "medium", "ior": 1.8, "thickness": 0.5},
+            {"type": "conductor", "eta": [0.2, 0.92, 1.1], "k": [3.9, 2.45, 2.14]}]})",
+                   f.get());
+    }
+    const std::string eval = "eval '" + file + "' --wi 60 --wo 20,180 --samples 256 --json";
+    const Output chosen = capture(eval);
+    ASSERT_EQ(chosen.status, 0) << chosen.out;
+    EXPECT_EQ(single_object(chosen.out)["method"], "bdpt");
+    const Output uni = capture(eval + " --method uni 2>&1 >/dev/null");  // stderr only
+    EXPECT_EQ(uni.status, 0);
+    EXPECT_NE(uni.out.find("warning: --method uni on a near-specular material"), std::string::npos) << uni.out;
+    const Output bdpt = capture(eval + " --method bdpt 2>&1 >/dev/null");
+    EXPECT_EQ(bdpt.out.find("near-specular"), std::string::npos) << bdpt.out;
+    const Output plastic = capture("eval '" + example("plastic.json") + "' --wi 10 --wo 20 --samples 64 --method uni 2>&1 >/dev/null");
+    EXPECT_EQ(plastic.out.find("warning"), std::string::npos) << plastic.out;
+    std::remove(file.c_str());
+}
