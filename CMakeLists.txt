@@ -1,66 +1,126 @@
 cmake_minimum_required(VERSION 3.22)
 project(strata VERSION 0.1.0 LANGUAGES CXX)
 
-set(CMAKE_CXX_STANDARD 20)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
-set(CMAKE_CXX_EXTENSIONS OFF)
-set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
-  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+# As the top-level project strata builds everything; inside another project
+# (add_subdirectory, FetchContent) only the library, with the parent's
+# settings: no forced build type, no tests, tools or benchmarks unless asked.
+set(STRATA_TOP_LEVEL ${PROJECT_IS_TOP_LEVEL})
+if(STRATA_TOP_LEVEL)
+  set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+  if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+  endif()
 endif()
 
-option(STRATA_BUILD_TESTS "Build the test suite" ON)
-option(STRATA_BUILD_BENCH "Build the benchmarks" ON)
-option(STRATA_SANITIZE "Sanitizers to build with: address,undefined or thread (empty: none)" "")
+option(STRATA_BUILD_PREVIEW "Build the preview renderer library (strata::preview; needs OpenEXR)" ${STRATA_TOP_LEVEL})
+option(STRATA_BUILD_CLI "Build the command-line tool (needs CLI11 and the preview renderer)" ${STRATA_TOP_LEVEL})
+option(STRATA_BUILD_TESTS "Build the test suite (needs GoogleTest and the command-line tool)" ${STRATA_TOP_LEVEL})
+option(STRATA_BUILD_BENCH "Build the benchmarks (when Google Benchmark is installed)" ${STRATA_TOP_LEVEL})
+option(STRATA_INSTALL "Generate install rules and the CMake package" ${STRATA_TOP_LEVEL})
+set(STRATA_SANITIZE "" CACHE STRING "Sanitizers to build with: address,undefined or thread (empty: none)")
+if(STRATA_BUILD_CLI AND NOT STRATA_BUILD_PREVIEW)
+  message(FATAL_ERROR "STRATA_BUILD_CLI needs STRATA_BUILD_PREVIEW (strata render)")
+endif()
+if(STRATA_BUILD_TESTS AND NOT STRATA_BUILD_CLI)
+  message(FATAL_ERROR "STRATA_BUILD_TESTS needs STRATA_BUILD_CLI (the CLI tests run build/strata)")
+endif()
 
-find_package(nlohmann_json 3.10 REQUIRED)
-find_package(CLI11 REQUIRED)
+# Public headers: C++17 and C++20 (tests/packaging checks each alone); the
+# sources are C++20.
+set(STRATA_SOURCE_STANDARD 20)
+
+find_package(nlohmann_json 3.10 REQUIRED)  # public: material_io.h names json
 find_package(fmt REQUIRED)
 find_package(TBB REQUIRED)
+find_package(PNG REQUIRED)  # textures (src/texture.cpp) read PNG
 
 if(STRATA_SANITIZE)
   add_compile_options(-fsanitize=${STRATA_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${STRATA_SANITIZE})
 endif()
 
-# The library: core math, interfaces, media, stacks, estimators and material IO.
+include(GNUInstallDirs)
+
+# The library: core math, interfaces, media, stacks, estimators and material
+# IO. Exported as strata::strata. Only nlohmann-json appears in its headers;
+# the rest is linked privately.
 file(GLOB STRATA_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
 add_library(strata_core STATIC ${STRATA_SOURCES})
-target_include_directories(strata_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(strata_core PUBLIC nlohmann_json::nlohmann_json fmt::fmt TBB::tbb)
+add_library(strata::strata ALIAS strata_core)
+set_target_properties(strata_core PROPERTIES EXPORT_NAME strata OUTPUT_NAME strata
+                      CXX_STANDARD ${STRATA_SOURCE_STANDARD} CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF
+                      POSITION_INDEPENDENT_CODE ON)
+target_compile_features(strata_core PUBLIC cxx_std_17)
+target_include_directories(strata_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(strata_core PUBLIC nlohmann_json::nlohmann_json PRIVATE fmt::fmt TBB::tbb PNG::PNG)
 # Nothing reads errno: without it sqrt compiles to one instruction.
 target_compile_options(strata_core PRIVATE -Wall -Wextra -Wpedantic -fno-math-errno)
-
-# The command-line tool: one file per command under tools/.
-file(GLOB STRATA_TOOL_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/*.cpp)
-add_executable(strata ${STRATA_TOOL_SOURCES})
-target_link_libraries(strata PRIVATE strata_core CLI11::CLI11)
-target_compile_options(strata PRIVATE -Wall -Wextra)
+set(STRATA_EXPORTED strata_core)
 
 # Preview renderer (issue 5): path tracer, environments, image files, lobe
-# images. Textures (src/texture.cpp, in the core) read PNG through libpng.
-find_package(PNG REQUIRED)
-find_package(OpenEXR CONFIG REQUIRED)
-target_link_libraries(strata_core PUBLIC PNG::PNG)
-file(GLOB STRATA_PREVIEW_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/preview/*.cpp)
-add_library(strata_preview STATIC ${STRATA_PREVIEW_SOURCES})
-target_link_libraries(strata_preview PUBLIC strata_core OpenEXR::OpenEXR)
-target_compile_options(strata_preview PRIVATE -Wall -Wextra -Wpedantic)
-target_link_libraries(strata PRIVATE strata_preview)
-target_compile_definitions(strata PRIVATE STRATA_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
+# images. Exported as strata::preview.
+if(STRATA_BUILD_PREVIEW)
+  find_package(OpenEXR CONFIG REQUIRED)
+  file(GLOB STRATA_PREVIEW_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/preview/*.cpp)
+  add_library(strata_preview STATIC ${STRATA_PREVIEW_SOURCES})
+  add_library(strata::preview ALIAS strata_preview)
+  set_target_properties(strata_preview PROPERTIES EXPORT_NAME preview OUTPUT_NAME strata_preview
+                        CXX_STANDARD ${STRATA_SOURCE_STANDARD} CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF
+                        POSITION_INDEPENDENT_CODE ON)
+  target_link_libraries(strata_preview PUBLIC strata_core PRIVATE OpenEXR::OpenEXR fmt::fmt TBB::tbb PNG::PNG)
+  target_compile_options(strata_preview PRIVATE -Wall -Wextra -Wpedantic)
+  list(APPEND STRATA_EXPORTED strata_preview)
+endif()
+
+# The command-line tool: one file per command under tools/.
+if(STRATA_BUILD_CLI)
+  find_package(CLI11 REQUIRED)
+  file(GLOB STRATA_TOOL_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/*.cpp)
+  add_executable(strata ${STRATA_TOOL_SOURCES})
+  set_target_properties(strata PROPERTIES CXX_STANDARD ${STRATA_SOURCE_STANDARD} CXX_STANDARD_REQUIRED ON
+                        CXX_EXTENSIONS OFF)
+  target_link_libraries(strata PRIVATE strata_core strata_preview CLI11::CLI11 fmt::fmt TBB::tbb)
+  target_compile_options(strata PRIVATE -Wall -Wextra)
+  target_compile_definitions(strata PRIVATE STRATA_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
+endif()
 
 if(STRATA_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
-  file(GLOB STRATA_RENDER_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/render/*_test.cpp)
-  foreach(file ${STRATA_RENDER_TESTS})
-    get_filename_component(name ${file} NAME_WE)
-    target_link_libraries(${name} PRIVATE strata_preview)
-  endforeach()
 endif()
 if(STRATA_BUILD_BENCH)
   find_package(benchmark QUIET)
   if(benchmark_FOUND)
     add_subdirectory(bench)
   endif()
+endif()
+
+# Install rules and the CMake package (find_package(strata)), and strata.pc.
+if(STRATA_INSTALL)
+  include(CMakePackageConfigHelpers)
+  set(STRATA_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/strata)
+  install(TARGETS ${STRATA_EXPORTED} EXPORT strataTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/strata DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+          PATTERN "preview" EXCLUDE)
+  if(STRATA_BUILD_PREVIEW)
+    install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/strata/preview DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/strata)
+  endif()
+  if(STRATA_BUILD_CLI)
+    install(TARGETS strata RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+  install(EXPORT strataTargets NAMESPACE strata:: DESTINATION ${STRATA_CMAKE_DIR})
+  set(STRATA_HAS_PREVIEW ${STRATA_BUILD_PREVIEW})
+  configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/strataConfig.cmake.in
+                                ${PROJECT_BINARY_DIR}/strataConfig.cmake INSTALL_DESTINATION ${STRATA_CMAKE_DIR})
+  write_basic_package_version_file(${PROJECT_BINARY_DIR}/strataConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+  install(FILES ${PROJECT_BINARY_DIR}/strataConfig.cmake ${PROJECT_BINARY_DIR}/strataConfigVersion.cmake
+          DESTINATION ${STRATA_CMAKE_DIR})
+  # Relocatable: the prefix is found from the .pc file's own place, so
+  # `cmake --install --prefix` anywhere gives a working pkg-config file.
+  file(RELATIVE_PATH STRATA_PC_TO_PREFIX /root/${CMAKE_INSTALL_LIBDIR}/pkgconfig /root)
+  configure_file(${PROJECT_SOURCE_DIR}/cmake/strata.pc.in ${PROJECT_BINARY_DIR}/strata.pc @ONLY)
+  install(FILES ${PROJECT_BINARY_DIR}/strata.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 endif()

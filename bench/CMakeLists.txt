@@ -1,4 +1,6 @@
 # Google Benchmark target: every bench/*.cpp is linked into build/strata-bench.
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
 file(GLOB STRATA_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(strata-bench ${STRATA_BENCH_SOURCES})
 target_link_libraries(strata-bench PRIVATE strata_core benchmark::benchmark benchmark::benchmark_main)

@@ -1,10 +1,14 @@
 # Every tests/*_test.cpp (and tests/*/ *_test.cpp) is its own GoogleTest
 # executable, so one file's failure to build never hides another's results.
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_library(strata_test_support INTERFACE)
 target_include_directories(strata_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+# Tests use TBB and fmt themselves; the library links them privately.
+target_link_libraries(strata_test_support INTERFACE TBB::tbb fmt::fmt)
 target_compile_definitions(strata_test_support INTERFACE
   STRATA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   STRATA_BINARY="$<TARGET_FILE:strata>")
@@ -25,4 +29,10 @@ foreach(file ${STRATA_TEST_FILES})
   get_filename_component(dir ${file} DIRECTORY)
   get_filename_component(label ${dir} NAME)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS ${label})
+  # The render tests use the preview renderer.
+  if(label STREQUAL "render")
+    target_link_libraries(${name} PRIVATE strata_preview)
+  endif()
 endforeach()
+
+add_subdirectory(packaging)

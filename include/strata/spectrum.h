@@ -79,7 +79,13 @@ public:
         for (double v : c_) if (!std::isfinite(v)) return false;
         return true;
     }
-    constexpr bool operator==(const BasicSpectrum&) const = default;
+    // Spelled out rather than defaulted: the public headers are C++17 as well.
+    constexpr bool operator==(const BasicSpectrum& o) const {
+        for (std::size_t i = 0; i < N; ++i)
+            if (c_[i] != o.c_[i]) return false;
+        return true;
+    }
+    constexpr bool operator!=(const BasicSpectrum& o) const { return !(*this == o); }
 
     auto begin() { return c_.begin(); }
     auto end() { return c_.end(); }

@@ -18,7 +18,9 @@ struct Vec3 {
     constexpr Vec3 operator*(double s) const { return {x * s, y * s, z * s}; }
     constexpr Vec3 operator/(double s) const { return {x / s, y / s, z / s}; }
     constexpr Vec3& operator+=(const Vec3& o) { x += o.x; y += o.y; z += o.z; return *this; }
-    constexpr bool operator==(const Vec3&) const = default;
+    // Spelled out rather than defaulted: the public headers are C++17 as well.
+    constexpr bool operator==(const Vec3& o) const { return x == o.x && y == o.y && z == o.z; }
+    constexpr bool operator!=(const Vec3& o) const { return !(*this == o); }
     friend constexpr Vec3 operator*(double s, const Vec3& v) { return v * s; }
 };
 
