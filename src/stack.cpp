@@ -1,6 +1,8 @@
 #include "strata/stack.h"
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
@@ -123,6 +125,63 @@ Spectrum Stack::transmittance(int slab_a, double z_a, int slab_b, double z_b, do
         tr[c] = dt == 0 ? 1.0 : (abs_cos > 0 ? std::exp(-dt / abs_cos) : 0.0);
     }
     return tr;
+}
+
+bool operator==(const InterfaceDesc& a, const InterfaceDesc& b) {
+    return a.kind == b.kind && a.distribution == b.distribution && a.shadowing == b.shadowing &&
+           a.alpha_x == b.alpha_x && a.alpha_y == b.alpha_y && a.eta == b.eta && a.k == b.k &&
+           a.conductor_from_reflectance == b.conductor_from_reflectance && a.reflectance == b.reflectance;
+}
+
+bool operator==(const Slab& a, const Slab& b) {
+    return a.ior == b.ior && a.thickness == b.thickness && a.sigma_t == b.sigma_t && a.albedo == b.albedo &&
+           a.phase.g() == b.phase.g();
+}
+
+bool operator==(const StackDesc& a, const StackDesc& b) {
+    return a.name == b.name && a.top_ior == b.top_ior && a.bottom_ior == b.bottom_ior &&
+           a.interfaces == b.interfaces && a.slabs == b.slabs;
+}
+
+namespace {
+// FNV-1a over the values' bits; -0 is folded into 0 so that equal values
+// (operator== compares doubles by value) hash equally.
+struct Hasher {
+    std::uint64_t h = 0xcbf29ce484222325ULL;
+    void bits(std::uint64_t v) {
+        for (int i = 0; i < 8; ++i, v >>= 8) h = (h ^ (v & 0xff)) * 0x100000001b3ULL;
+    }
+    void add(double d) { bits(std::bit_cast<std::uint64_t>(d == 0 ? 0.0 : d)); }
+    void add(const Spectrum& s) {
+        for (double v : s) add(v);
+    }
+    void add(std::uint64_t v) { bits(v); }
+};
+}  // namespace
+
+std::size_t hash_value(const StackDesc& d) {
+    Hasher h;
+    h.add(std::uint64_t(std::hash<std::string>{}(d.name)));
+    h.add(d.top_ior);
+    h.add(d.bottom_ior);
+    h.add(std::uint64_t(d.interfaces.size()));
+    for (const InterfaceDesc& i : d.interfaces) {
+        h.add(std::uint64_t(i.kind) | std::uint64_t(i.distribution) << 8 | std::uint64_t(i.shadowing) << 16 |
+              std::uint64_t(i.conductor_from_reflectance) << 24);
+        h.add(i.alpha_x);
+        h.add(i.alpha_y);
+        h.add(i.eta);
+        h.add(i.k);
+        h.add(i.reflectance);
+    }
+    for (const Slab& k : d.slabs) {
+        h.add(k.ior);
+        h.add(k.thickness);
+        h.add(k.sigma_t);
+        h.add(k.albedo);
+        h.add(k.phase.g());
+    }
+    return std::size_t(h.h);
 }
 
 }  // namespace strata

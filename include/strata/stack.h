@@ -1,6 +1,8 @@
 // A layered stack: interfaces top to bottom, separated by homogeneous slabs.
 #pragma once
 
+#include <cstddef>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -30,6 +32,17 @@ struct StackDesc {
     std::vector<InterfaceDesc> interfaces;  ///< n >= 1, top to bottom
     std::vector<Slab> slabs;                ///< n - 1; slab k lies below interface k
 };
+
+/// Equality of every parameter, the name included, by value (0 and -0 are
+/// equal): what a renderer needs to key a cache of built stacks and BSDFs.
+bool operator==(const InterfaceDesc& a, const InterfaceDesc& b);
+bool operator==(const Slab& a, const Slab& b);
+bool operator==(const StackDesc& a, const StackDesc& b);
+inline bool operator!=(const InterfaceDesc& a, const InterfaceDesc& b) { return !(a == b); }
+inline bool operator!=(const Slab& a, const Slab& b) { return !(a == b); }
+inline bool operator!=(const StackDesc& a, const StackDesc& b) { return !(a == b); }
+/// A hash consistent with operator== (equal descriptions hash equally).
+std::size_t hash_value(const StackDesc& desc);
 
 /// A validated, immutable stack, safe to share between threads.
 /// Depth z is 0 at the top interface and decreases downward (+z is up).
@@ -104,3 +117,10 @@ private:
 };
 
 }  // namespace strata
+
+namespace std {
+template <>
+struct hash<strata::StackDesc> {
+    std::size_t operator()(const strata::StackDesc& d) const { return strata::hash_value(d); }
+};
+}  // namespace std
