@@ -24,6 +24,16 @@ void BM_Sample(benchmark::State& state, const char* name) {
     const strata::Vec3 wo = strata::direction_from_degrees(40, 0);
     for (auto _ : state) benchmark::DoNotOptimize(b.sample(wo, rng));
 }
+// The renderer-shaped call: sample values given, the walk's stream seeded by hashing them and wo.
+void BM_SampleFromValues(benchmark::State& state, const char* name) {
+    const auto& b = bsdf_for(name);
+    strata::Rng rng(1, 2);
+    const strata::Vec3 wo = strata::direction_from_degrees(40, 0);
+    for (auto _ : state) {
+        const double uc = rng.next(), u1 = rng.next(), u2 = rng.next();
+        benchmark::DoNotOptimize(b.sample(wo, uc, u1, u2));
+    }
+}
 void BM_Pdf(benchmark::State& state, const char* name) {
     const auto& b = bsdf_for(name);
     strata::Rng rng(1, 2);
@@ -42,6 +52,8 @@ void BM_FitPdfModel(benchmark::State& state, const char* name) {
 
 BENCHMARK_CAPTURE(BM_Sample, rough_plastic, "rough-plastic");
 BENCHMARK_CAPTURE(BM_Sample, car_paint, "car-paint");
+BENCHMARK_CAPTURE(BM_SampleFromValues, rough_plastic, "rough-plastic");
+BENCHMARK_CAPTURE(BM_SampleFromValues, car_paint, "car-paint");
 BENCHMARK_CAPTURE(BM_Pdf, rough_plastic, "rough-plastic");
 BENCHMARK_CAPTURE(BM_Pdf, car_paint, "car-paint");
 BENCHMARK_CAPTURE(BM_FitPdfModel, rough_plastic, "rough-plastic")->Unit(benchmark::kMillisecond)->Iterations(2);

@@ -20,11 +20,12 @@ struct ExitRecorder {
 }  // namespace
 
 std::optional<ScatteredDirection> scatter_walk(const Stack& stack, const Vec3& w_start, TransportMode mode, Rng& rng,
-                                               const WalkOptions& opt, Diagnostics* diag) {
+                                               const WalkOptions& opt, Diagnostics* diag,
+                                               const EntranceSample* entrance) {
     if (!(w_start.z != 0) || !is_finite(w_start)) return std::nullopt;
     if (w_start.z < 0 && !stack.transmissive()) return std::nullopt;
     ExitRecorder rec;
-    random_walk(stack, w_start, mode, WalkPurpose::Sample, rng, opt, opt.safety_cap, diag, rec);
+    random_walk(stack, w_start, mode, WalkPurpose::Sample, rng, opt, opt.safety_cap, diag, rec, entrance);
     if (rec.exit && !rec.exit->weight.is_finite()) {
         if (diag) ++diag->invalid;
         return std::nullopt;

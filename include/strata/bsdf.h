@@ -41,6 +41,13 @@ public:
     Spectrum eval(const Vec3& wi, const Vec3& wo, Rng& rng) const;
     /// Sample wi given wo (radiance mode).
     std::optional<BSDFSample> sample(const Vec3& wo, Rng& rng) const;
+    /// The same from a renderer's own sample values (pbrt's Sample_f(wo, uc,
+    /// u)): uc chooses the entrance's lobe and (u1, u2) its direction, so a
+    /// stratified or QMC sampler stratifies the first event; the walk's
+    /// further random numbers come from a stream seeded by hashes of wo and
+    /// of (uc, u1, u2). A function of its arguments: equal inputs give
+    /// bit-identical results. Values are clamped into [0, 1).
+    std::optional<BSDFSample> sample(const Vec3& wo, double uc, double u1, double u2) const;
     /// A deterministic density over wi, close to what sample() draws, for MIS.
     /// It integrates to 1 - delta_probability(wo) over the sphere (delta
     /// samples carry no density; see docs/sampling.md).

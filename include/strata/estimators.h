@@ -100,9 +100,11 @@ struct ScatteredDirection {
 };
 /// Trace a walk entering along -w_start in the given mode. Radiance mode
 /// from wo samples incident directions wi (a renderer's BSDF sampling);
-/// Importance mode from wi follows the light (albedo).
+/// Importance mode from wi follows the light (albedo). `entrance`, when
+/// given, supplies the sample values of the first interface event.
 std::optional<ScatteredDirection> scatter_walk(const Stack& stack, const Vec3& w_start, TransportMode mode,
-                                               Rng& rng, const WalkOptions& opt = {}, Diagnostics* diag = nullptr);
+                                               Rng& rng, const WalkOptions& opt = {}, Diagnostics* diag = nullptr,
+                                               const EntranceSample* entrance = nullptr);
 
 /// One walk from wo (Radiance mode) that both estimates f(wi_light, wo), as
 /// eval_uni does, and samples an exit direction, as scatter_walk does: the

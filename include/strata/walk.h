@@ -139,9 +139,17 @@ struct WalkScatter {
 /// before it scatters (at_vertex: what connections start from) and every
 /// sampled direction (scattered). A template, so the per-vertex calls are
 /// static: no virtual dispatch in the walk.
+/// Sample values for the walk's first interface event (lobe choice, then
+/// the 2-D sample), given by a renderer's sampler instead of drawn from the
+/// walk's Rng, so that its stratification reaches the entrance.
+struct EntranceSample {
+    double uc = 0, u1 = 0, u2 = 0;
+};
+
 template <class Visitor>
 void random_walk(const Stack& stack, const Vec3& w_start, TransportMode mode, WalkPurpose purpose, Rng& rng,
-                 const WalkOptions& opt, std::uint32_t cap, Diagnostics* diag, Visitor& visitor);
+                 const WalkOptions& opt, std::uint32_t cap, Diagnostics* diag, Visitor& visitor,
+                 const EntranceSample* entrance = nullptr);
 
 /// Russian roulette on the throughput; returns false when the walk dies.
 bool russian_roulette(Spectrum& beta, int depth, Rng& rng);
@@ -156,7 +164,8 @@ bool walk_continues(Spectrum& beta, std::uint32_t depth, std::uint32_t cap, cons
 
 template <class Visitor>
 void random_walk(const Stack& stack, const Vec3& w_start, TransportMode mode, WalkPurpose purpose, Rng& rng,
-                 const WalkOptions& opt, std::uint32_t cap, Diagnostics* diag, Visitor& visitor) {
+                 const WalkOptions& opt, std::uint32_t cap, Diagnostics* diag, Visitor& visitor,
+                 const EntranceSample* entrance) {
     const int n = stack.num_interfaces();
     const bool estimate = purpose == WalkPurpose::Estimate;
     if (diag) ++diag->walks;
@@ -180,8 +189,10 @@ void random_walk(const Stack& stack, const Vec3& w_start, TransportMode mode, Wa
             s.beta = v.beta;
             s.slab = v.slab;
         } else {
-            const double uc = rng.next(), u1 = rng.next(), u2 = rng.next();
-            const auto is = stack.interface(v.iface).sample(-v.w_in, uc, u1, u2, mode, v.lobes);
+            EntranceSample u;
+            if (depth == 0 && entrance) u = *entrance;
+            else u = {rng.next(), rng.next(), rng.next()};
+            const auto is = stack.interface(v.iface).sample(-v.w_in, u.uc, u.u1, u.u2, mode, v.lobes);
             if (!is || !(is->pdf > 0) || is->wi.z == 0) return;
             s.w_out = is->wi;
             s.f = is->f;

@@ -1,8 +1,12 @@
 // Layered stacks: the sampler's weights against independent eval estimates
 // (weighted histogram), pdf normalisation, MIS in a one-pixel renderer,
 // delta lobes, and eval_and_sample.
+#include <array>
 #include <cmath>
+#include <optional>
+#include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -32,16 +36,29 @@ BSDFOptions quick_options() {
 
 // ------------------------------------------------------ weighted histogram
 
+// The renderer-shaped sample(wo, uc, u1, u2) driven by a stratified design:
+// uc in 8 strata, (u1, u2) on a 192 x 192 grid, each jittered; sample i of
+// the 8 * 192^2 = 294912.
+constexpr int kLobeStrata = 8, kGrid = 192, kStratifiedCount = kLobeStrata * kGrid * kGrid;
+std::optional<BSDFSample> stratified_sample(const LayeredBSDF& bsdf, const Vec3& wo, int i, Rng& jitter) {
+    const double uc = (i % kLobeStrata + jitter.next()) / kLobeStrata;
+    const double u1 = ((i / kLobeStrata) % kGrid + jitter.next()) / kGrid;
+    const double u2 = (i / (kLobeStrata * kGrid) + jitter.next()) / kGrid;
+    return bsdf.sample(wo, uc, u1, u2);
+}
+
 // E[weight 1{wi in B}] from sample() must equal the integral over B of
-// f |cos wi| estimated by eval at uniform directions in B.
-void weighted_histogram_check(const Stack& stack, const Vec3& wo) {
+// f |cos wi| estimated by eval at uniform directions in B. With `stratified`,
+// from sample(wo, uc, u1, u2) over the stratified design (the histogram's
+// iid standard errors then overestimate, which keeps the test valid).
+void weighted_histogram_check(const Stack& stack, const Vec3& wo, bool stratified = false) {
     const LayeredBSDF bsdf(stack, quick_options());
     const SphereGrid grid(6, 8);
     WeightedHistogram h(grid);
     Rng rng(11, 2);
-    for (int i = 0; i < 300000; ++i) {
+    for (int i = 0; i < (stratified ? kStratifiedCount : 300000); ++i) {
         h.count_sample();
-        const auto s = bsdf.sample(wo, rng);
+        const auto s = stratified ? stratified_sample(bsdf, wo, i, rng) : bsdf.sample(wo, rng);
         if (s && !s->delta) h.add(s->wi, s->weight);
     }
     Rng erng(13, 4);
@@ -64,6 +81,84 @@ TEST(WeightedHistogram, TranslucentSheetBothSides) {
     weighted_histogram_check(example("translucent-sheet"), direction_from_degrees(135, 90));
 }
 TEST(WeightedHistogram, CoatedGold) { weighted_histogram_check(example("coated-gold"), direction_from_degrees(20, 0)); }
+TEST(WeightedHistogram, StratifiedRendererSamples) {
+    weighted_histogram_check(example("rough-plastic"), direction_from_degrees(40, 0), true);
+    weighted_histogram_check(example("translucent-sheet"), direction_from_degrees(135, 90), true);
+}
+
+// ------------------------------------------- sample from renderer values
+
+// sample(wo, uc, u1, u2) is a function of its arguments: the same values give
+// bit-identical samples, from one BSDF or another built alike, and from
+// threads running at once.
+TEST(RendererSample, IsAFunctionOfItsArguments) {
+    const Stack stack = example("car-paint");
+    const LayeredBSDF a(stack, quick_options()), b(stack, quick_options());
+    const Vec3 wo = direction_from_degrees(35, 20);
+    auto same = [](const std::optional<BSDFSample>& x, const std::optional<BSDFSample>& y) {
+        if (!x || !y) return !x && !y;
+        return x->wi == y->wi && x->weight == y->weight && x->pdf == y->pdf && x->delta == y->delta &&
+               x->reflection == y->reflection;
+    };
+    std::vector<std::optional<BSDFSample>> first(256);
+    Rng u(5, 6);
+    std::vector<std::array<double, 3>> values(first.size());
+    for (auto& v : values) v = {u.next(), u.next(), u.next()};
+    for (std::size_t i = 0; i < values.size(); ++i) first[i] = a.sample(wo, values[i][0], values[i][1], values[i][2]);
+    std::set<double> directions;
+    std::size_t returned = 0;
+    for (std::size_t i = 0; i < values.size(); ++i) {
+        EXPECT_TRUE(same(first[i], a.sample(wo, values[i][0], values[i][1], values[i][2]))) << i;
+        EXPECT_TRUE(same(first[i], b.sample(wo, values[i][0], values[i][1], values[i][2]))) << i;
+        if (first[i]) {
+            ++returned;
+            directions.insert(first[i]->wi.x);
+        }
+    }
+    // And not one answer for all inputs: the walks that return (the rest are
+    // absorbed by the paint) leave along distinct directions.
+    EXPECT_GT(returned, 50u);
+    EXPECT_EQ(directions.size(), returned);
+    std::vector<std::optional<BSDFSample>> threaded(values.size());
+    std::vector<std::thread> threads;
+    for (int t = 0; t < 4; ++t)
+        threads.emplace_back([&, t] {
+            for (std::size_t i = std::size_t(t); i < values.size(); i += 4)
+                threaded[i] = a.sample(wo, values[i][0], values[i][1], values[i][2]);
+        });
+    for (auto& t : threads) t.join();
+    for (std::size_t i = 0; i < values.size(); ++i) EXPECT_TRUE(same(first[i], threaded[i])) << i;
+    // Out-of-range values are clamped into [0, 1), never a crash or a NaN.
+    for (double x : {-1.0, 1.0, 2.0, std::nan("")}) {
+        const auto s = a.sample(wo, x, x, x);
+        if (s) EXPECT_TRUE(s->weight.is_finite() && std::isfinite(s->pdf));
+    }
+}
+
+// The stratified design's mean weight (delta samples included) against the
+// Rng-driven sampler's: the same integral of f |cos| over the sphere, from
+// independent estimators. The stratified side's error comes from 8 jitter
+// replicas of the whole design.
+TEST(RendererSample, StratifiedMeanMatchesRandomSampling) {
+    for (const char* name : {"plastic", "coated-gold", "translucent-sheet"}) {
+        const LayeredBSDF bsdf(example(name), quick_options());
+        const Vec3 wo = direction_from_degrees(50, 0);
+        Accumulator replicas;
+        for (int r = 0; r < 8; ++r) {
+            Rng jitter(100 + r, 7);
+            Spectrum sum(0.0);
+            for (int i = 0; i < kStratifiedCount / 8; ++i)
+                if (const auto s = stratified_sample(bsdf, wo, i * 8 + r % 8, jitter)) sum += s->weight;
+            replicas.add(sum / double(kStratifiedCount / 8));
+        }
+        Accumulator random;
+        Rng rng(3, 9);
+        for (int i = 0; i < 200000; ++i)
+            if (const auto s = bsdf.sample(wo, rng)) random.add(s->weight);
+            else random.add(0.0);
+        EXPECT_TRUE(agree(replicas.measured(), random.measured())) << name;
+    }
+}
 
 // ---------------------------------------------------------- normalisation
 
