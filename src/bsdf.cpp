@@ -1,5 +1,6 @@
 // The renderer-facing layered BSDF: thin wrappers over the estimators, plus
-// the fitted deterministic pdf.
+// the fitted deterministic pdf, the lobe flags and the direction conventions
+// (normalisation, invalid directions, two-sided opaque stacks).
 #include "strata/bsdf.h"
 
 #include <algorithm>
@@ -10,22 +11,8 @@
 
 namespace strata {
 
-LayeredBSDF::LayeredBSDF(Stack stack, BSDFOptions options)
-    : stack_(std::move(stack)), options_(options), model_(stack_, options_.pdf) {}
-
-Spectrum LayeredBSDF::eval(const Vec3& wi, const Vec3& wo, Rng& rng) const {
-    return eval_sample(options_.method, stack_, wi, wo, rng, options_.walk);
-}
-
-std::optional<BSDFSample> LayeredBSDF::sample(const Vec3& wo, Rng& rng) const {
-    // A radiance-mode walk entering along -wo samples wi: its throughput is
-    // an unbiased estimate of f |cos wi| / p for the direction it leaves along.
-    const auto s = scatter_walk(stack_, wo, TransportMode::Radiance, rng, options_.walk);
-    if (!s) return std::nullopt;
-    return to_bsdf_sample(wo, *s);
-}
-
 namespace {
+
 // splitmix64's finaliser: a good 64-bit mix of the bits it is given.
 std::uint64_t mix64(std::uint64_t x) {
     x += 0x9e3779b97f4a7c15ULL;
@@ -42,40 +29,145 @@ double unit_interval(double u) {
     constexpr double kBelowOne = 0x1.fffffffffffffp-1;
     return u >= 0 ? std::min(u, kBelowOne) : 0.0;  // NaN and negatives to 0
 }
-}  // namespace
-
-std::optional<BSDFSample> LayeredBSDF::sample(const Vec3& wo, double uc, double u1, double u2) const {
-    const EntranceSample entrance{unit_interval(uc), unit_interval(u1), unit_interval(u2)};
-    Rng rng(hash_doubles({wo.x, wo.y, wo.z}), hash_doubles({entrance.uc, entrance.u1, entrance.u2}));
-    const auto s = scatter_walk(stack_, wo, TransportMode::Radiance, rng, options_.walk, nullptr, &entrance);
-    if (!s) return std::nullopt;
-    return to_bsdf_sample(wo, *s);
+// A finite, non-zero direction off the surface plane, normalised; else nothing.
+std::optional<Vec3> unit_direction(const Vec3& w) {
+    if (!is_finite(w)) return std::nullopt;
+    const double len = length(w);
+    if (!(len > 0)) return std::nullopt;
+    const Vec3 u = w / len;
+    if (u.z == 0) return std::nullopt;
+    return u;
+}
+Vec3 mirrored(Vec3 w, bool flip) {
+    if (flip) w.z = -w.z;
+    return w;
 }
 
-BSDFSample LayeredBSDF::to_bsdf_sample(const Vec3& wo, const ScatteredDirection& s) const {
+}  // namespace
+
+BSDFFlags stack_flags(const Stack& stack) {
+    const int n = stack.num_interfaces(), m = stack.num_slabs();
+    BSDFFlags f = BSDFFlags::None;
+    bool reflects = false, all_delta = true;
+    for (int i = 0; i < n; ++i) {
+        const Interface& I = stack.interface(i);
+        reflects = reflects || !I.index_matched();
+        if (I.delta()) continue;
+        all_delta = false;
+        f |= I.diffuse() ? BSDFFlags::Diffuse : BSDFFlags::Glossy;
+    }
+    for (int k = 0; k < m; ++k)
+        if (stack.slab(k).scatters()) {
+            reflects = true;
+            f |= BSDFFlags::Diffuse;
+        }
+    if (reflects) f |= BSDFFlags::Reflection;
+    if (stack.transmissive()) f |= BSDFFlags::Transmission;
+    // Delta paths: a delta reflection reached from outside through delta
+    // interfaces and finite slabs (crossed unscattered), or a transmission
+    // through delta interfaces only.
+    auto specular_reflection_from = [&](bool top) {
+        for (int j = 0; j < n; ++j) {
+            const int i = top ? j : n - 1 - j;
+            const Interface& I = stack.interface(i);
+            if (!I.delta()) return false;
+            if (!I.index_matched()) return true;
+            const int slab = top ? i : i - 1;
+            if (slab < 0 || slab >= m || stack.slab(slab).infinite()) return false;
+        }
+        return false;
+    };
+    if (specular_reflection_from(true) || (stack.transmissive() && specular_reflection_from(false)))
+        f |= BSDFFlags::Specular;
+    if (stack.transmissive() && all_delta) f |= BSDFFlags::Specular;
+    return f;
+}
+
+LayeredBSDF::LayeredBSDF(Stack stack, BSDFOptions options)
+    : stack_(std::move(stack)), options_(options), model_(stack_, options_.pdf), flags_(stack_flags(stack_)) {}
+
+LayeredBSDF::Local LayeredBSDF::local(const Vec3& w) const noexcept {
+    const auto u = unit_direction(w);
+    if (!u) return {};
+    if (u->z < 0 && !stack_.transmissive()) {
+        if (!options_.two_sided) return {};
+        return {mirrored(*u, true), true, true};
+    }
+    return {*u, false, true};
+}
+
+Spectrum LayeredBSDF::eval(const Vec3& wi, const Vec3& wo, Rng& rng) const noexcept {
+    const Local o = local(wo);
+    const auto i = unit_direction(wi);
+    if (!o.ok || !i) return Spectrum(0.0);
+    return eval_sample(options_.method, stack_, mirrored(*i, o.flip), o.w, rng, options_.walk);
+}
+
+std::optional<BSDFSample> LayeredBSDF::sample(const Vec3& wo, Rng& rng) const noexcept {
+    // A radiance-mode walk entering along -wo samples wi: its throughput is
+    // an unbiased estimate of f |cos wi| / p for the direction it leaves along.
+    const Local o = local(wo);
+    if (!o.ok) return std::nullopt;
+    const auto s = scatter_walk(stack_, o.w, TransportMode::Radiance, rng, options_.walk);
+    if (!s) return std::nullopt;
+    return to_bsdf_sample(o.w, *s, o.flip);
+}
+
+std::optional<BSDFSample> LayeredBSDF::sample(const Vec3& wo, double uc, double u1, double u2) const noexcept {
+    const Local o = local(wo);
+    if (!o.ok) return std::nullopt;
+    const EntranceSample entrance{unit_interval(uc), unit_interval(u1), unit_interval(u2)};
+    Rng rng(hash_doubles({o.w.x, o.w.y, o.w.z}), hash_doubles({entrance.uc, entrance.u1, entrance.u2}));
+    const auto s = scatter_walk(stack_, o.w, TransportMode::Radiance, rng, options_.walk, nullptr, &entrance);
+    if (!s) return std::nullopt;
+    return to_bsdf_sample(o.w, *s, o.flip);
+}
+
+// `wo` in the stack's frame (already mirrored when `flip`).
+BSDFSample LayeredBSDF::to_bsdf_sample(const Vec3& wo, const ScatteredDirection& s, bool flip) const {
     BSDFSample b;
-    b.wi = s.w;
+    b.wi = mirrored(s.w, flip);
     b.weight = s.weight;
     b.delta = s.delta;
     b.reflection = s.w.z * wo.z > 0;
     b.pdf = s.delta ? 0.0 : model_.pdf(wo, s.w);
+    b.flags = (b.reflection ? BSDFFlags::Reflection : BSDFFlags::Transmission) |
+              (s.delta ? BSDFFlags::Specular : s.diffuse ? BSDFFlags::Diffuse : BSDFFlags::Glossy);
+    if (!b.reflection) {
+        auto ior = [&](const Vec3& w) { return w.z > 0 ? stack_.top_ior() : stack_.bottom_ior(); };
+        b.eta = ior(s.w) / ior(wo);
+    }
     return b;
 }
 
-double LayeredBSDF::pdf(const Vec3& wo, const Vec3& wi) const { return model_.pdf(wo, wi); }
+double LayeredBSDF::pdf(const Vec3& wo, const Vec3& wi) const noexcept {
+    const Local o = local(wo);
+    const auto i = unit_direction(wi);
+    if (!o.ok || !i) return 0.0;
+    return model_.pdf(o.w, mirrored(*i, o.flip));
+}
 
-double LayeredBSDF::delta_probability(const Vec3& wo) const { return model_.delta_probability(wo); }
+double LayeredBSDF::delta_probability(const Vec3& wo) const noexcept {
+    const Local o = local(wo);
+    return o.ok ? model_.delta_probability(o.w) : 0.0;
+}
 
-LayeredBSDF::EvalAndSample LayeredBSDF::eval_and_sample(const Vec3& wi_light, const Vec3& wo, Rng& rng) const {
+LayeredBSDF::EvalAndSample LayeredBSDF::eval_and_sample(const Vec3& wi_light, const Vec3& wo,
+                                                        Rng& rng) const noexcept {
     EvalAndSample r;
+    const Local o = local(wo);
+    if (!o.ok) return r;
     if (options_.method != Method::Uni) {  // the bidirectional estimator has no walk to share
         r.f = eval(wi_light, wo, rng);
         r.sample = sample(wo, rng);
         return r;
     }
+    const auto i = unit_direction(wi_light);
     std::optional<ScatteredDirection> s;
-    r.f = eval_and_scatter(stack_, wi_light, wo, rng, s, options_.walk);
-    if (s) r.sample = to_bsdf_sample(wo, *s);
+    const Vec3 wi_local = i ? mirrored(*i, o.flip) : Vec3(0, 0, 1);
+    const Spectrum f = eval_and_scatter(stack_, wi_local, o.w, rng, s, options_.walk);
+    if (i) r.f = f;
+    if (s) r.sample = to_bsdf_sample(o.w, *s, o.flip);
     return r;
 }
 

@@ -126,8 +126,9 @@ public:
 
     void scattered(const WalkVertex& v, const WalkScatter& s) {
         all_delta_ = all_delta_ && s.delta;
+        diffuse_ = diffuse_ || scatters_diffusely(stack_, v);
         if (s.slab < 0) {
-            if (sampled_ && s.beta.is_finite()) *sampled_ = ScatteredDirection{s.w_out, s.beta, all_delta_};
+            if (sampled_ && s.beta.is_finite()) *sampled_ = ScatteredDirection{s.w_out, s.beta, all_delta_, diffuse_};
             return;
         }
         if (v.delta) return;
@@ -421,7 +422,7 @@ private:
     // (crossing it or reflecting there), the density that the second or the
     // reflected deep light gives the arrival there.
     double prev_pdf_ = 0, prev_jacobian_ = 0, prev2_pdf_ = 0, prev2_jacobian_ = 0, prev_second_ = 0;
-    bool all_delta_ = true;
+    bool all_delta_ = true, diffuse_ = false;
 };
 
 // Paths whose only scattering vertex is a rough exit, reached from a smooth

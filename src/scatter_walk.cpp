@@ -10,11 +10,13 @@ namespace {
 // Keeps the direction the walk leaves along, and whether every vertex was a delta.
 struct ExitRecorder {
     std::optional<ScatteredDirection> exit;
-    bool all_delta = true;
+    const Stack& stack;
+    bool all_delta = true, diffuse = false;
     void at_vertex(const WalkVertex&) {}
-    void scattered(const WalkVertex&, const WalkScatter& s) {
+    void scattered(const WalkVertex& v, const WalkScatter& s) {
         all_delta = all_delta && s.delta;
-        if (s.slab < 0) exit = ScatteredDirection{s.w_out, s.beta, all_delta};
+        diffuse = diffuse || scatters_diffusely(stack, v);
+        if (s.slab < 0) exit = ScatteredDirection{s.w_out, s.beta, all_delta, diffuse};
     }
 };
 }  // namespace
@@ -24,7 +26,7 @@ std::optional<ScatteredDirection> scatter_walk(const Stack& stack, const Vec3& w
                                                const EntranceSample* entrance) {
     if (!(w_start.z != 0) || !is_finite(w_start)) return std::nullopt;
     if (w_start.z < 0 && !stack.transmissive()) return std::nullopt;
-    ExitRecorder rec;
+    ExitRecorder rec{{}, stack};
     random_walk(stack, w_start, mode, WalkPurpose::Sample, rng, opt, opt.safety_cap, diag, rec, entrance);
     if (rec.exit && !rec.exit->weight.is_finite()) {
         if (diag) ++diag->invalid;

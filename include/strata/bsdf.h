@@ -15,21 +15,52 @@
 
 namespace strata {
 
+/// Lobe flags, as pbrt-v4's BxDFFlags: which side and which kind.
+/// Diffuse: a medium event or a diffuse interface; Glossy: other non-delta
+/// interfaces; Specular: delta paths only.
+enum class BSDFFlags : unsigned {
+    None = 0,
+    Reflection = 1,
+    Transmission = 2,
+    Diffuse = 4,
+    Glossy = 8,
+    Specular = 16,
+};
+constexpr BSDFFlags operator|(BSDFFlags a, BSDFFlags b) { return BSDFFlags(unsigned(a) | unsigned(b)); }
+constexpr BSDFFlags operator&(BSDFFlags a, BSDFFlags b) { return BSDFFlags(unsigned(a) & unsigned(b)); }
+constexpr BSDFFlags& operator|=(BSDFFlags& a, BSDFFlags b) { return a = a | b; }
+/// Whether every flag of `wanted` is set in `flags`.
+constexpr bool has_all(BSDFFlags flags, BSDFFlags wanted) { return (flags & wanted) == wanted; }
+
 struct BSDFSample {
     Vec3 wi;                ///< sampled direction toward the light
     Spectrum weight{0.0};   ///< unbiased estimate of f |cos wi| / pdf
     double pdf = 0;         ///< pdf(wo, wi) of the deterministic model (0 for delta samples)
     bool delta = false;     ///< the whole walk was specular
     bool reflection = true; ///< wi on the same side as wo
+    BSDFFlags flags = BSDFFlags::None;  ///< Reflection or Transmission, and Specular, Diffuse or Glossy
+    /// Relative index of a transmission: the exterior index on wi's side over
+    /// that on wo's side (pbrt's etap; 1 for a reflection).
+    double eta = 1;
 };
 
 struct BSDFOptions {
     Method method = Method::Uni;  ///< estimator used by eval()
     WalkOptions walk;
     PdfModelOptions pdf;          ///< fit of the deterministic pdf (paid once, at construction)
+    /// An opaque stack seen from below behaves as from above (wo and wi
+    /// mirrored through the surface), as renderers expect of two-sided
+    /// materials on single-sided geometry. Ignored for stacks that transmit.
+    bool two_sided = false;
 };
 
 /// Immutable and thread-safe: every call takes a caller-owned Rng.
+///
+/// Directions: any finite non-zero vector is accepted and normalised. A NaN,
+/// infinite or zero direction, or one exactly in the surface plane (z = 0),
+/// gives f = 0, pdf = 0 and no sample, as does a wo below an opaque stack
+/// (unless two_sided). The calls are noexcept; they allocate only on a
+/// thread's first call (the per-thread chain storage).
 class LayeredBSDF {
 public:
     explicit LayeredBSDF(Stack stack, BSDFOptions options = {});
@@ -37,23 +68,26 @@ public:
     const Stack& stack() const { return stack_; }
     const BSDFOptions& options() const { return options_; }
 
+    /// The stack's lobes, over both sides.
+    BSDFFlags flags() const { return flags_; }
+
     /// One unbiased sample of f(wi, wo).
-    Spectrum eval(const Vec3& wi, const Vec3& wo, Rng& rng) const;
+    Spectrum eval(const Vec3& wi, const Vec3& wo, Rng& rng) const noexcept;
     /// Sample wi given wo (radiance mode).
-    std::optional<BSDFSample> sample(const Vec3& wo, Rng& rng) const;
+    std::optional<BSDFSample> sample(const Vec3& wo, Rng& rng) const noexcept;
     /// The same from a renderer's own sample values (pbrt's Sample_f(wo, uc,
     /// u)): uc chooses the entrance's lobe and (u1, u2) its direction, so a
     /// stratified or QMC sampler stratifies the first event; the walk's
     /// further random numbers come from a stream seeded by hashes of wo and
     /// of (uc, u1, u2). A function of its arguments: equal inputs give
     /// bit-identical results. Values are clamped into [0, 1).
-    std::optional<BSDFSample> sample(const Vec3& wo, double uc, double u1, double u2) const;
+    std::optional<BSDFSample> sample(const Vec3& wo, double uc, double u1, double u2) const noexcept;
     /// A deterministic density over wi, close to what sample() draws, for MIS.
     /// It integrates to 1 - delta_probability(wo) over the sphere (delta
     /// samples carry no density; see docs/sampling.md).
-    double pdf(const Vec3& wo, const Vec3& wi) const;
+    double pdf(const Vec3& wo, const Vec3& wi) const noexcept;
     /// Share of sample() results for wo that are delta (fully specular).
-    double delta_probability(const Vec3& wo) const;
+    double delta_probability(const Vec3& wo) const noexcept;
     const PdfModel& pdf_model() const { return model_; }
 
     struct EvalAndSample {
@@ -61,14 +95,26 @@ public:
         std::optional<BSDFSample> sample; ///< a BSDF sample for wo
     };
     /// Both at once, sharing work where the estimator allows it.
-    EvalAndSample eval_and_sample(const Vec3& wi_light, const Vec3& wo, Rng& rng) const;
+    EvalAndSample eval_and_sample(const Vec3& wi_light, const Vec3& wo, Rng& rng) const noexcept;
 
 private:
-    BSDFSample to_bsdf_sample(const Vec3& wo, const ScatteredDirection& s) const;
+    // A direction as the calls see it: normalised, and mirrored below an
+    // opaque two-sided stack; `flip` says whether it was mirrored.
+    struct Local {
+        Vec3 w;
+        bool flip = false;
+        bool ok = false;
+    };
+    Local local(const Vec3& w) const noexcept;
+    BSDFSample to_bsdf_sample(const Vec3& wo, const ScatteredDirection& s, bool flip) const;
 
     Stack stack_;
     BSDFOptions options_;
     PdfModel model_;
+    BSDFFlags flags_ = BSDFFlags::None;
 };
+
+/// The lobes of a stack over both sides (what LayeredBSDF::flags reports).
+BSDFFlags stack_flags(const Stack& stack);
 
 }  // namespace strata

@@ -97,6 +97,7 @@ struct ScatteredDirection {
     Vec3 w;           ///< exit direction, pointing away from the stack
     Spectrum weight;  ///< f |cos| / p along the walk (unbiased)
     bool delta = false;  ///< every vertex of the walk was specular
+    bool diffuse = false;  ///< some vertex scattered diffusely (a medium event or a diffuse interface)
 };
 /// Trace a walk entering along -w_start in the given mode. Radiance mode
 /// from wo samples incident directions wi (a renderer's BSDF sampling);

@@ -140,6 +140,8 @@ public:
         const auto* d = std::get_if<DielectricInterface>(&v_);
         return d && d->index_matched();
     }
+    /// A Lambertian interface (a diffuse base).
+    bool diffuse() const { return std::holds_alternative<LambertianInterface>(v_); }
     Spectrum f(const Vec3& wo, const Vec3& wi, TransportMode mode) const {
         return std::visit([&](const auto& i) { return i.f(wo, wi, mode); }, v_);
     }

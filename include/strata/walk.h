@@ -139,6 +139,13 @@ struct WalkScatter {
 /// before it scatters (at_vertex: what connections start from) and every
 /// sampled direction (scattered). A template, so the per-vertex calls are
 /// static: no virtual dispatch in the walk.
+/// A vertex that scatters diffusely: a medium event or a diffuse interface
+/// (what a renderer's lobe flags call Diffuse; other non-delta vertices are
+/// glossy).
+inline bool scatters_diffusely(const Stack& stack, const WalkVertex& v) {
+    return v.medium() || stack.interface(v.iface).diffuse();
+}
+
 /// Sample values for the walk's first interface event (lobe choice, then
 /// the 2-D sample), given by a renderer's sampler instead of drawn from the
 /// walk's Rng, so that its stratification reaches the entrance.
