@@ -39,13 +39,18 @@ std::string quote(const std::string& s) {
     return q + "'";
 }
 
+// One scratch directory per test process, removed when the process ends.
+struct ScratchDir {
+    fs::path path = fs::temp_directory_path() / ("strata-cli-input-" + std::to_string(::getpid()));
+    ScratchDir() { fs::create_directories(path); }
+    ~ScratchDir() {
+        std::error_code ec;
+        fs::remove_all(path, ec);
+    }
+};
 fs::path scratch() {
-    static const fs::path dir = [] {
-        fs::path d = fs::temp_directory_path() / ("strata-cli-input-" + std::to_string(::getpid()));
-        fs::create_directories(d);
-        return d;
-    }();
-    return dir;
+    static const ScratchDir dir;
+    return dir.path;
 }
 
 // Run the CLI with a 60 s timeout (a hang fails the test instead of the CI).
