@@ -152,6 +152,11 @@ double LayeredBSDF::delta_probability(const Vec3& wo) const noexcept {
     return o.ok ? model_.delta_probability(o.w) : 0.0;
 }
 
+PdfModel::Albedo LayeredBSDF::albedo(const Vec3& wo) const noexcept {
+    const Local o = local(wo);
+    return o.ok ? model_.albedo(o.w) : PdfModel::Albedo{};
+}
+
 LayeredBSDF::EvalAndSample LayeredBSDF::eval_and_sample(const Vec3& wi_light, const Vec3& wo,
                                                         Rng& rng) const noexcept {
     EvalAndSample r;

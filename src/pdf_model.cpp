@@ -83,17 +83,23 @@ void PdfModel::fit_side(const Stack& stack, Side& side, bool top) {
     side.p_inner_delta.assign(std::size_t(R), 0.0);
     side.table.assign(std::size_t(R), std::vector<double>(cells, 0.0));
     const double uniform = 1.0 / (kTwoPi * hemis_);
-    // A single interface has no inner part: the first-exit density is all of it.
-    if (n == 1) return;
+    side.albedo.assign(std::size_t(R), Albedo{});
     tbb::parallel_for(0, R, [&](int r) {
         const Vec3 wo = row_direction((r + 0.5) / R, top);
         Rng rng(opt_.seed, std::uint64_t(r) * 2 + (top ? 0 : 1));
         std::vector<double>& t = side.table[std::size_t(r)];
         std::uint64_t inner = 0, inner_delta = 0;
+        Albedo sum, sum2;  // sums of the weights and of their squares, per side
         for (std::uint64_t i = 0; i < opt_.walks_per_row; ++i) {
             Diagnostics d;
             const auto s = scatter_walk(stack, wo, TransportMode::Radiance, rng, opt_.walk, &d);
-            if (!s || d.vertices <= 1) continue;  // lost, or left at the first vertex (exact part)
+            if (s) {
+                const bool same_side = s->w.z * wo.z > 0;
+                (same_side ? sum.R : sum.T) += s->weight;
+                (same_side ? sum2.R : sum2.T) += s->weight * s->weight;
+            }
+            // A single interface has no inner part: the first-exit density is all of it.
+            if (!s || d.vertices <= 1 || n == 1) continue;  // lost, or left at the first vertex (exact part)
             if (s->delta) { ++inner_delta; continue; }
             const int b = bin_of(wo, s->w);
             if (b < 0) continue;
@@ -101,6 +107,12 @@ void PdfModel::fit_side(const Stack& stack, Side& side, bool top) {
             ++inner;
         }
         const double N = double(opt_.walks_per_row);
+        auto stderr_of = [N](const Spectrum& s1, const Spectrum& s2) {
+            const Spectrum m = s1 / N;
+            return sqrt(map(s2 / N - m * m, [N](double v) { return std::max(0.0, v) / std::max(1.0, N - 1); }));
+        };
+        side.albedo[std::size_t(r)] = {sum.R / N, sum.T / N, stderr_of(sum.R, sum2.R), stderr_of(sum.T, sum2.T)};
+        if (n == 1) return;
         // A floor keeps the inner lobe alive where f can be positive but no fit walk landed.
         side.p_inner[std::size_t(r)] = std::max(double(inner) / N, can_scatter_diffusely_ ? 1e-4 : 0.0);
         side.p_inner_delta[std::size_t(r)] = double(inner_delta) / N;
@@ -186,6 +198,26 @@ double PdfModel::success_probability(const Vec3& wo) const {
     const Lookup l = row_lookup(mu);
     auto lerp = [&](const std::vector<double>& v) { return (1 - l.t) * v[std::size_t(l.row0)] + l.t * v[std::size_t(l.row1)]; };
     return first_exit_mass(side, mu) + lerp(side.p_inner) + lerp(side.p_inner_delta);
+}
+
+PdfModel::Albedo PdfModel::albedo(const Vec3& wo) const {
+    if (!(wo.z != 0) || !is_finite(wo)) return {};
+    const Side& side = wo.z > 0 ? top_ : bottom_;
+    if (!side.enabled) return {};
+    // Rows sit at |cos wo| = (r + 0.5) / rows: interpolate between the two
+    // nearest, extrapolating from the end pair within half a row of 0 and 1.
+    const double x = std::abs(wo.z) * opt_.rows - 0.5;
+    const int r0 = std::clamp(int(std::floor(x)), 0, opt_.rows - 2);
+    const double t = x - r0;
+    const Albedo& a = side.albedo[std::size_t(r0)];
+    const Albedo& b = side.albedo[std::size_t(r0 + 1)];
+    auto mix = [t](const Spectrum& u, const Spectrum& v) {
+        return map(u * (1 - t) + v * t, [](double y) { return std::max(0.0, y); });
+    };
+    auto mix_err = [t](const Spectrum& u, const Spectrum& v) {
+        return sqrt(u * u * ((1 - t) * (1 - t)) + v * v * (t * t));
+    };
+    return {mix(a.R, b.R), mix(a.T, b.T), mix_err(a.R_stderr, b.R_stderr), mix_err(a.T_stderr, b.T_stderr)};
 }
 
 double PdfModel::delta_probability(const Vec3& wo) const {

@@ -88,6 +88,11 @@ public:
     double pdf(const Vec3& wo, const Vec3& wi) const noexcept;
     /// Share of sample() results for wo that are delta (fully specular).
     double delta_probability(const Vec3& wo) const noexcept;
+    /// Directional albedo seen from wo (a denoiser's albedo AOV, pbrt's rho):
+    /// the integral of f(wi, wo) |cos wi| over wi on wo's side (R) and on the
+    /// other side (T), delta lobes included. Cheap and deterministic: read
+    /// from the pdf fit's walks (PdfModel::albedo).
+    PdfModel::Albedo albedo(const Vec3& wo) const noexcept;
     const PdfModel& pdf_model() const { return model_; }
 
     struct EvalAndSample {

@@ -54,6 +54,18 @@ public:
     double delta_probability(const Vec3& wo) const;
     /// Probability that a walk from wo returns a direction at all (model).
     double success_probability(const Vec3& wo) const;
+    /// Directional albedo seen from wo, split by side: the mean sample
+    /// weight, that is the integral of f(wi, wo) |cos wi| over wi on wo's side
+    /// (R) and on the other (T), delta lobes included. Tabulated from the fit
+    /// walks per row of |cos wo| and interpolated linearly in |cos wo|
+    /// (extrapolated from the two end rows beyond them, never below 0), with
+    /// the rows' standard errors carried the same way; zero for an invalid wo
+    /// or one below an opaque stack.
+    struct Albedo {
+        Spectrum R{0.0}, T{0.0};
+        Spectrum R_stderr{0.0}, T_stderr{0.0};
+    };
+    Albedo albedo(const Vec3& wo) const;
 
     const PdfModelOptions& options() const { return opt_; }
 
@@ -67,6 +79,8 @@ private:
         std::vector<std::vector<double>> table;
         // Fine table over |cos wo| of the probability of leaving at the first vertex.
         std::vector<double> p_first;
+        // Per row: the fit walks' mean weight returned on wo's side and on the other.
+        std::vector<Albedo> albedo;
     };
     struct Lookup {
         int row0 = 0, row1 = 0;

@@ -12,6 +12,7 @@
 #include "crosscheck/stack_grid.h"
 #include "strata/bsdf.h"
 #include "strata/material_io.h"
+#include "support/stats.h"
 
 namespace strata {
 namespace {
@@ -191,6 +192,47 @@ TEST(Directions, TwoSidedOpaqueStacksMirror) {
     const LayeredBSDF sheet(example("translucent-sheet"), so), plain(example("translucent-sheet"), quick_options());
     Rng d(6, 6), e(6, 6);
     EXPECT_EQ(sheet.eval(below(wi), below(wo), d), plain.eval(below(wi), below(wo), e));
+}
+
+// albedo(wo), read from the pdf fit's radiance-mode walks, against the
+// albedo walks (importance mode, light from wo: another estimator). In
+// reflection the two are the same integral (f is symmetric); in transmission
+// the radiance-mode integral of f(wi, wo) |cos wi| is the transmitted energy
+// times (eta on wo's side / eta on the other)^2. Within 4 combined sigma
+// (the walks' and the table's own) + 1% (the table's interpolation in
+// |cos wo|).
+TEST(BSDFAlbedo, AgreesWithTheAlbedoWalks) {
+    const std::pair<const char*, Stack> stacks[] = {
+        {"plastic", example("plastic")},
+        {"translucent sheet", example("translucent-sheet")},
+        {"sheet into water", from_json(R"({"top": {"ior": 1.0}, "bottom": {"ior": 1.33}, "layers": [
+            {"type": "dielectric", "roughness": 0.3},
+            {"type": "medium", "ior": 1.5, "thickness": 0.5, "sigma_t": 0.5, "albedo": 0.9},
+            {"type": "dielectric", "roughness": 0}]})")},
+    };
+    test::Tolerance tol;
+    tol.rel_floor = 0.01;
+    for (const auto& [name, stack] : stacks) {
+        const LayeredBSDF bsdf(stack, BSDFOptions{});
+        for (double theta : {0.0, 30.0, 60.0, 75.0, 120.0, 165.0}) {
+            if (theta > 90 && !stack.transmissive()) continue;
+            const Vec3 w = direction_from_degrees(theta, 40);
+            const PdfModel::Albedo a = bsdf.albedo(w);
+            const AlbedoEstimate e = test::run_albedo(stack, w, 1 << 16, 21);
+            const double eta_here = w.z > 0 ? stack.top_ior() : stack.bottom_ior();
+            const double eta_there = w.z > 0 ? stack.bottom_ior() : stack.top_ior();
+            const double k = (eta_here / eta_there) * (eta_here / eta_there);
+            EXPECT_TRUE(test::agree(test::Measured(a.R, a.R_stderr), test::Measured(e.R.mean, e.R.stderr_), tol))
+                << name << " R at " << theta;
+            EXPECT_TRUE(test::agree(test::Measured(a.T, a.T_stderr), test::Measured(e.T.mean * k, e.T.stderr_ * k), tol))
+                << name << " T at " << theta;
+            if (stack.transmissive()) EXPECT_GT(a.T.max(), 0.01) << name;
+        }
+    }
+    // Invalid directions, and below an opaque stack: nothing.
+    const LayeredBSDF plastic(example("plastic"), quick_options());
+    EXPECT_TRUE(plastic.albedo(Vec3(0, 0, -1)).R.is_black());
+    EXPECT_TRUE(plastic.albedo(Vec3(0, 0, 0)).R.is_black());
 }
 
 }  // namespace
