@@ -1,5 +1,6 @@
 #include "strata/stack.h"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -182,6 +183,27 @@ std::size_t hash_value(const StackDesc& d) {
         h.add(k.phase.g());
     }
     return std::size_t(h.h);
+}
+
+double min_roughness(const Stack& stack) {
+    double r = 1.0;
+    for (int i = 0; i < stack.num_interfaces(); ++i) {
+        const InterfaceDesc& f = stack.desc().interfaces[std::size_t(i)];
+        if (f.kind == InterfaceDesc::Kind::Diffuse || stack.interface(i).index_matched()) continue;
+        r = std::min({r, f.alpha_x, f.alpha_y});
+    }
+    return r;
+}
+
+StackDesc regularized(const StackDesc& desc, double alpha) {
+    if (!(alpha >= 0 && alpha <= 1)) throw std::invalid_argument("regularized: alpha must be in [0, 1]");
+    StackDesc d = desc;
+    for (InterfaceDesc& f : d.interfaces) {
+        if (f.kind == InterfaceDesc::Kind::Diffuse) continue;
+        f.alpha_x = std::max(f.alpha_x, alpha);
+        f.alpha_y = std::max(f.alpha_y, alpha);
+    }
+    return d;
 }
 
 }  // namespace strata

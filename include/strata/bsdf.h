@@ -70,6 +70,11 @@ public:
 
     /// The stack's lobes, over both sides.
     BSDFFlags flags() const { return flags_; }
+    /// The smallest roughness of the interfaces that scatter (min_roughness).
+    double roughness() const { return min_roughness(stack_); }
+    /// The same material with every microfacet interface at least `alpha`
+    /// rough (regularized), same options. Builds a new BSDF, pdf fit included.
+    LayeredBSDF regularized(double alpha) const { return LayeredBSDF(Stack(strata::regularized(stack_.desc(), alpha)), options_); }
 
     /// One unbiased sample of f(wi, wo).
     Spectrum eval(const Vec3& wi, const Vec3& wo, Rng& rng) const noexcept;

@@ -44,6 +44,11 @@ inline bool operator!=(const StackDesc& a, const StackDesc& b) { return !(a == b
 /// A hash consistent with operator== (equal descriptions hash equally).
 std::size_t hash_value(const StackDesc& desc);
 
+/// The same stack with every microfacet interface at least `alpha` rough on
+/// both axes (smooth ones become rough): a renderer's path regularisation,
+/// trading bias for the noise of near-specular paths. alpha in [0, 1].
+StackDesc regularized(const StackDesc& desc, double alpha);
+
 /// A validated, immutable stack, safe to share between threads.
 /// Depth z is 0 at the top interface and decreases downward (+z is up).
 class Stack {
@@ -115,6 +120,12 @@ private:
     bool chromatic_ = false;
     bool scatters_ = false;
 };
+
+/// The smallest roughness (on either axis) of the interfaces that scatter
+/// light: 0 when one is smooth, 1 for a diffuse one; index-matched
+/// interfaces, which let light through unchanged, do not count. 1 when none
+/// scatters.
+double min_roughness(const Stack& stack);
 
 }  // namespace strata
 

@@ -4,6 +4,7 @@
 // stacks, and noexcept calls.
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <utility>
 
@@ -233,6 +234,35 @@ TEST(BSDFAlbedo, AgreesWithTheAlbedoWalks) {
     const LayeredBSDF plastic(example("plastic"), quick_options());
     EXPECT_TRUE(plastic.albedo(Vec3(0, 0, -1)).R.is_black());
     EXPECT_TRUE(plastic.albedo(Vec3(0, 0, 0)).R.is_black());
+}
+
+// roughness() and regularized(alpha): path regularisation for renderers.
+TEST(Regularization, RaisesEveryMicrofacetInterfaceToTheFloor) {
+    EXPECT_EQ(min_roughness(example("plastic")), 0.0);           // a smooth coat
+    EXPECT_EQ(min_roughness(example("coated-gold")), 0.05);      // coat 0.05 over a 0.15 conductor
+    EXPECT_EQ(min_roughness(from_json(R"({"layers": [{"type": "diffuse"}]})")), 1.0);
+    // An index-matched smooth interface does nothing and does not count.
+    EXPECT_EQ(min_roughness(from_json(R"({"top": {"ior": 1.5}, "layers": [{"type": "dielectric", "roughness": 0},
+        {"type": "medium", "ior": 1.5, "thickness": 1, "sigma_t": 1, "albedo": 0.5},
+        {"type": "conductor", "roughness": 0.2, "eta": 0.2, "k": 3}]})")),
+              0.2);
+
+    const LayeredBSDF plastic(example("plastic"), quick_options());
+    const LayeredBSDF smooth = plastic.regularized(0.1);
+    EXPECT_DOUBLE_EQ(smooth.roughness(), 0.1);
+    EXPECT_FALSE(has_all(smooth.flags(), BSDFFlags::Specular));  // the coat's delta lobe is gone...
+    EXPECT_TRUE(has_all(smooth.flags(), BSDFFlags::Glossy));     // ...into a glossy one
+    // Off the mirror direction by 2 degrees the smooth coat adds nothing to
+    // f; the regularised one adds its glossy lobe on top of the diffuse base.
+    const Vec3 wo = direction_from_degrees(40, 0), wi = direction_from_degrees(42, 180);
+    const Spectrum f0 = estimate_eval(plastic.stack(), wi, wo, test::fixed_run(1 << 14, 3)).mean;
+    const Spectrum f1 = estimate_eval(smooth.stack(), wi, wo, test::fixed_run(1 << 14, 3)).mean;
+    EXPECT_GT(f1[1], 2 * f0[1]);
+    // Rougher interfaces are left alone: the description is unchanged.
+    const StackDesc gold = example("coated-gold").desc();
+    EXPECT_TRUE(regularized(gold, 0.05) == gold);
+    EXPECT_FALSE(regularized(gold, 0.06) == gold);
+    EXPECT_THROW(regularized(gold, -0.1), std::invalid_argument);
 }
 
 }  // namespace
