@@ -38,6 +38,20 @@ std::vector<double> work(const Stack& stack, const LayeredBSDF& bsdf, std::uint6
             out.push_back(s->weight[0]);
             out.push_back(s->pdf);
         }
+        // The renderer-shaped calls (issue 12): sample values given, albedo, eval_and_sample.
+        const double uc = rng.next(), u1 = rng.next(), u2 = rng.next();
+        if (const auto s = bsdf.sample(wo, uc, u1, u2)) {
+            out.push_back(s->wi.x);
+            out.push_back(s->weight[1]);
+            out.push_back(double(unsigned(s->flags)));
+            out.push_back(s->eta);
+        }
+        const PdfModel::Albedo a = bsdf.albedo(wo);
+        out.push_back(a.R[0]);
+        out.push_back(a.T[2]);
+        const auto both = bsdf.eval_and_sample(wi, wo, rng);
+        out.push_back(both.f[0]);
+        if (both.sample) out.push_back(both.sample->wi.y);
     }
     return out;
 }
