@@ -82,7 +82,10 @@ if(STRATA_BUILD_CLI)
                         CXX_EXTENSIONS OFF)
   target_link_libraries(strata PRIVATE strata_core strata_preview CLI11::CLI11 fmt::fmt TBB::tbb)
   target_compile_options(strata PRIVATE -Wall -Wextra)
-  target_compile_definitions(strata PRIVATE STRATA_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
+  # `strata slice --plot` runs plot_slice.py from the source tree, or once
+  # installed from <prefix>/share/strata.
+  target_compile_definitions(strata PRIVATE STRATA_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts"
+                             STRATA_INSTALLED_SCRIPTS_DIR="${CMAKE_INSTALL_FULL_DATADIR}/strata")
 endif()
 
 if(STRATA_BUILD_TESTS)
@@ -110,6 +113,7 @@ if(STRATA_INSTALL)
   endif()
   if(STRATA_BUILD_CLI)
     install(TARGETS strata RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+    install(FILES ${PROJECT_SOURCE_DIR}/scripts/plot_slice.py DESTINATION ${CMAKE_INSTALL_DATADIR}/strata)
   endif()
   install(EXPORT strataTargets NAMESPACE strata:: DESTINATION ${STRATA_CMAKE_DIR})
   set(STRATA_HAS_PREVIEW ${STRATA_BUILD_PREVIEW})

@@ -46,7 +46,8 @@ Vec3 mirrored(Vec3 w, bool flip) {
 }  // namespace
 
 BSDFFlags stack_flags(const Stack& stack) {
-    const int n = stack.num_interfaces(), m = stack.num_slabs();
+    // Interfaces below a semi-infinite slab are never met.
+    const int n = last_reachable_interface(stack) + 1, m = std::min(stack.num_slabs(), n);
     BSDFFlags f = BSDFFlags::None;
     bool reflects = false, all_delta = true;
     for (int i = 0; i < n; ++i) {
@@ -168,10 +169,14 @@ LayeredBSDF::EvalAndSample LayeredBSDF::eval_and_sample(const Vec3& wi_light, co
         return r;
     }
     const auto i = unit_direction(wi_light);
+    // A light no path can reach (invalid, or behind an opaque stack: the
+    // shared walk would not start): f is 0, and the sample is sample()'s.
+    if (!i || (!stack_.transmissive() && mirrored(*i, o.flip).z < 0)) {
+        r.sample = sample(wo, rng);
+        return r;
+    }
     std::optional<ScatteredDirection> s;
-    const Vec3 wi_local = i ? mirrored(*i, o.flip) : Vec3(0, 0, 1);
-    const Spectrum f = eval_and_scatter(stack_, wi_local, o.w, rng, s, options_.walk);
-    if (i) r.f = f;
+    r.f = eval_and_scatter(stack_, mirrored(*i, o.flip), o.w, rng, s, options_.walk);
     if (s) r.sample = to_bsdf_sample(o.w, *s, o.flip);
     return r;
 }

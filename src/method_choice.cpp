@@ -74,7 +74,7 @@ Estimate pilot(const Stack& stack, const Vec3& wi, const Vec3& wo, Method m, std
 
 // Means further apart than this many combined standard errors disagree: one
 // estimator misses paths the other reaches (5 rather than 4 sigma: the
-// pilots are short and there are up to 12 comparisons per material).
+// pilots are short and there are up to 18 comparisons per material).
 constexpr double kDisagreementSigmas = 5.0;
 constexpr double kMaxLogRatio = 50.0;
 

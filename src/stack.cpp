@@ -185,11 +185,18 @@ std::size_t hash_value(const StackDesc& d) {
     return std::size_t(h.h);
 }
 
+int last_reachable_interface(const Stack& stack) {
+    for (int k = 0; k < stack.num_slabs(); ++k)
+        if (stack.slab(k).infinite()) return k;  // nothing below a semi-infinite slab is ever met
+    return stack.num_interfaces() - 1;
+}
+
 double min_roughness(const Stack& stack) {
     double r = 1.0;
-    for (int i = 0; i < stack.num_interfaces(); ++i) {
+    for (int i = 0; i <= last_reachable_interface(stack); ++i) {
         const InterfaceDesc& f = stack.desc().interfaces[std::size_t(i)];
         if (f.kind == InterfaceDesc::Kind::Diffuse || stack.interface(i).index_matched()) continue;
+        if (stack.interface(i).delta()) return 0.0;  // smooth, whatever tiny alpha it was given
         r = std::min({r, f.alpha_x, f.alpha_y});
     }
     return r;

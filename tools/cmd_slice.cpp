@@ -16,6 +16,9 @@
 #ifndef STRATA_SCRIPTS_DIR
 #define STRATA_SCRIPTS_DIR "scripts"
 #endif
+#ifndef STRATA_INSTALLED_SCRIPTS_DIR
+#define STRATA_INSTALLED_SCRIPTS_DIR STRATA_SCRIPTS_DIR
+#endif
 
 namespace strata::cli {
 
@@ -109,7 +112,10 @@ void run_slice(const SliceArgs& a) {
     if (std::rename(tmp.c_str(), a.csv.c_str()) != 0) throw std::runtime_error(a.csv + ": cannot write");
     bool plotted = false;
     if (!a.plot.empty()) {
-        const std::string cmd = "/usr/bin/python3 " + shell_quote(std::string(STRATA_SCRIPTS_DIR) + "/plot_slice.py") +
+        // The source tree's script, or the installed copy once the tree is gone.
+        std::string script = std::string(STRATA_SCRIPTS_DIR) + "/plot_slice.py";
+        if (!std::ifstream(script)) script = std::string(STRATA_INSTALLED_SCRIPTS_DIR) + "/plot_slice.py";
+        const std::string cmd = "/usr/bin/python3 " + shell_quote(script) +
                                 " " + shell_quote(a.csv) + " -o " + shell_quote(a.plot);
         plotted = std::system(cmd.c_str()) == 0;
         if (!plotted)

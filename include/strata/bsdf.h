@@ -59,8 +59,10 @@ struct BSDFOptions {
 /// Directions: any finite non-zero vector is accepted and normalised. A NaN,
 /// infinite or zero direction, or one exactly in the surface plane (z = 0),
 /// gives f = 0, pdf = 0 and no sample, as does a wo below an opaque stack
-/// (unless two_sided). The calls are noexcept; they allocate only on a
-/// thread's first call (the per-thread chain storage).
+/// (unless two_sided). The calls are noexcept. They allocate only to grow
+/// per-thread storage (the uni chains, bdpt's subpaths) the first times a
+/// thread meets a longer walk or a larger stack; a failed allocation there
+/// terminates.
 class LayeredBSDF {
 public:
     explicit LayeredBSDF(Stack stack, BSDFOptions options = {});

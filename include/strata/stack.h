@@ -121,8 +121,11 @@ private:
     bool scatters_ = false;
 };
 
-/// The smallest roughness (on either axis) of the interfaces that scatter
-/// light: 0 when one is smooth, 1 for a diffuse one; index-matched
+/// The deepest interface light can meet: the last one, or the one above a
+/// semi-infinite slab.
+int last_reachable_interface(const Stack& stack);
+/// The smallest roughness (on either axis) of the interfaces light can meet
+/// that scatter it: 0 when one is smooth, 1 for a diffuse one; index-matched
 /// interfaces, which let light through unchanged, do not count. 1 when none
 /// scatters.
 double min_roughness(const Stack& stack);

@@ -78,6 +78,11 @@ TEST(BSDFFlags, NamedStacks) {
               unsigned(BSDFFlags::Reflection | BSDFFlags::Transmission | BSDFFlags::Glossy | BSDFFlags::Diffuse));
     // Coated gold: a glossy coat, an absorbing slab, a rough conductor: glossy reflection only.
     EXPECT_EQ(unsigned(stack_flags(example("coated-gold"))), unsigned(BSDFFlags::Reflection | BSDFFlags::Glossy));
+    // Below a semi-infinite slab nothing is met: a rough bottom adds no glossy lobe.
+    EXPECT_EQ(unsigned(stack_flags(from_json(R"({"layers": [{"type": "dielectric", "roughness": 0},
+        {"type": "medium", "ior": 1.5, "thickness": "inf", "sigma_t": 1, "albedo": 0.9},
+        {"type": "dielectric", "roughness": 0.3}]})"))),
+              unsigned(BSDFFlags::Reflection | BSDFFlags::Specular | BSDFFlags::Diffuse));
 }
 
 // Every sample's flags are among the stack's, and on a plastic both the
@@ -158,6 +163,20 @@ TEST(Directions, UnnormalisedAreNormalisedAndInvalidGiveNothing) {
             EXPECT_TRUE(bsdf.eval(bad, wo, r).is_black());
             EXPECT_EQ(bsdf.pdf(wo, bad), 0.0);
         }
+    }
+    // A light behind an opaque stack: f is 0, and eval_and_sample still samples, with either method.
+    for (Method m : {Method::Uni, Method::Bdpt}) {
+        BSDFOptions o = quick_options();
+        o.method = m;
+        const LayeredBSDF opaque(example("rough-plastic"), o);
+        int sampled = 0;
+        Rng r(4, 4);
+        for (int k = 0; k < 64; ++k) {
+            const auto both = opaque.eval_and_sample(direction_from_degrees(120, 0), wo, r);
+            EXPECT_TRUE(both.f.is_black());
+            sampled += bool(both.sample);
+        }
+        EXPECT_GT(sampled, 8) << method_name(m);  // ~35% of rough-plastic walks return (the rest are absorbed)
     }
     static_assert(noexcept(bsdf.eval(wi, wo, a)) && noexcept(bsdf.sample(wo, a)) &&
                   noexcept(bsdf.sample(wo, 0.5, 0.5, 0.5)) && noexcept(bsdf.pdf(wo, wi)) &&
