@@ -15,13 +15,12 @@ namespace {
 
 constexpr double sqr(double x) { return x * x; }
 
-// The bounce light is sampled where X is glossy (kGlossyAlpha): there
-// evaluating X at the walk's arrival is heavy-tailed. At a rougher X it only
-// adds work and a strategy no better than the others (a coated conductor
+// The bounce light is sampled where X is glossy (is_glossy, kGlossyAlpha):
+// there evaluating X at the walk's arrival is heavy-tailed. At a rougher X it
+// only adds work and a strategy no better than the others (a coated conductor
 // with X = base, docs/unidirectional.md: relative variance per sample x0.30
 // at base roughness 0.02, x0.59 at 0.05, x0.96 at 0.1, x1.31 at 0.2, for
 // ~15-40% more time per sample).
-constexpr double kBounceAlpha = kGlossyAlpha;
 
 // Connects the walk's scattering vertices to w_target through the exit
 // (docs/unidirectional.md). The exit's chain (SpecularChain) carries light, in
@@ -65,7 +64,7 @@ public:
         near_slab_ = exit_top_ ? X - 1 : X;
         eta_near_ = stack.slab(near_slab_).ior;
         const InterfaceDesc& xd = stack.desc().interfaces[std::size_t(X)];
-        bounce_possible_ = xd.kind != InterfaceDesc::Kind::Diffuse && std::min(xd.alpha_x, xd.alpha_y) < kBounceAlpha;
+        bounce_possible_ = is_glossy(xd);
         if (X > 0 && X < stack.num_interfaces() - 1) {
             deep_slab_ = exit_top_ ? X : X - 1;
             eta_deep_ = stack.slab(deep_slab_).ior;

@@ -120,7 +120,7 @@ bool near_specular(const Stack& stack) {
     for (int i = 0; i < stack.num_interfaces(); ++i) {
         if (stack.interface(i).delta()) continue;
         const InterfaceDesc& d = stack.desc().interfaces[std::size_t(i)];
-        if (d.kind == InterfaceDesc::Kind::Diffuse || std::min(d.alpha_x, d.alpha_y) >= kGlossyAlpha) return false;
+        if (!is_glossy(d)) return false;
         glossy = true;
     }
     return glossy;

@@ -5,6 +5,7 @@
 // cosine, delta lobes excluded; radiance transport.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -50,6 +51,11 @@ Spectrum eval_sample(Method method, const Stack& stack, const Vec3& wi, const Ve
 /// heavy-tailed, and uni samples it from the exit's side as well (the bounce
 /// light, docs/unidirectional.md).
 inline constexpr double kGlossyAlpha = 0.1;
+/// A microfacet interface (not diffuse) rougher than smooth but below
+/// kGlossyAlpha on either axis; callers skip delta interfaces first.
+inline bool is_glossy(const InterfaceDesc& d) {
+    return d.kind != InterfaceDesc::Kind::Diffuse && std::min(d.alpha_x, d.alpha_y) < kGlossyAlpha;
+}
 
 /// Every vertex where light can scatter is a glossy interface: no slab
 /// scatters, no interface is diffuse or rough (roughness kGlossyAlpha or
