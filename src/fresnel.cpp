@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <complex>
 #include <limits>
 
 namespace strata {
@@ -22,13 +21,20 @@ double fresnel_dielectric(double cos_i, double eta) {
 double fresnel_conductor(double cos_i, double eta, double k) {
     if (!(eta < std::numeric_limits<double>::infinity())) return 1.0;
     cos_i = std::clamp(std::abs(cos_i), 0.0, 1.0);
-    const std::complex<double> n(eta, k);
-    const double sin2_i = 1.0 - cos_i * cos_i;
-    const std::complex<double> cos_t = std::sqrt(1.0 - sin2_i / (n * n));
-    const std::complex<double> r_par = (n * cos_i - cos_t) / (n * cos_i + cos_t);
-    const std::complex<double> r_perp = (cos_i - n * cos_t) / (cos_i + n * cos_t);
-    const double F = 0.5 * (std::norm(r_par) + std::norm(r_perp));
-    return std::clamp(F, 0.0, 1.0);
+    // The complex index n = eta + i k in real arithmetic (the textbook form
+    // with a^2 + b^2 = |n^2 - sin^2|): complex division and square roots
+    // through libgcc cost several times more, and this is the hot path of
+    // every conductor evaluation.
+    const double c2 = cos_i * cos_i, s2 = 1.0 - c2;
+    const double t0 = eta * eta - k * k - s2;
+    const double a2b2 = std::sqrt(t0 * t0 + 4.0 * eta * eta * k * k);
+    const double a = std::sqrt(std::max(0.0, 0.5 * (a2b2 + t0)));
+    const double t1 = a2b2 + c2, t2 = 2.0 * a * cos_i;
+    const double rs = (t1 - t2) / (t1 + t2);
+    const double t3 = c2 * a2b2 + s2 * s2, t4 = t2 * s2;
+    const double rp = rs * (t3 - t4) / (t3 + t4);
+    const double F = 0.5 * (rs + rp);
+    return std::isfinite(F) ? std::clamp(F, 0.0, 1.0) : 1.0;
 }
 
 Spectrum fresnel_conductor(double cos_i, const Spectrum& eta, const Spectrum& k) {

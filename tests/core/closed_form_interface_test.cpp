@@ -10,6 +10,7 @@
 
 #include "reference/microfacet_reference.h"
 #include "strata/estimators.h"
+#include "strata/fresnel.h"
 #include "strata/material_io.h"
 #include "support/stats.h"
 
@@ -163,6 +164,17 @@ TEST(ClosedFormInterface, ReferenceFresnelFormsAgree) {
     for (double c = 0.05; c <= 1.0; c += 0.05)
         for (double n : {1.2, 1.5, 2.4})
             EXPECT_NEAR(ref::fresnel_conductor_exact(c, n, 0.0), ref::fresnel_dielectric_exact(c, 1.0, n), 1e-12);
+}
+
+TEST(ClosedFormInterface, ConductorFresnelMatchesTheComplexAmplitudes) {
+    // The library's real-arithmetic conductor Fresnel against the reference's
+    // complex amplitude coefficients: metals, a dielectric-like index, grazing
+    // and normal incidence.
+    for (const auto& [eta, k] : std::vector<std::pair<double, double>>{
+             {0.2, 3.9}, {0.92, 2.45}, {1.1, 2.14}, {0.05, 0.2}, {1.5, 0.0}, {2.4, 0.3}, {3.0, 6.0}})
+        for (double c : {1.0, 0.9, 0.5, 0.2, 0.05, 1e-3, 0.0})
+            EXPECT_NEAR(fresnel_conductor(c, eta, k), ref::fresnel_conductor_exact(c, eta, k), 1e-12)
+                << "eta " << eta << " k " << k << " cos " << c;
 }
 
 TEST(ClosedFormInterface, LambertianIsReflectanceOverPi) {

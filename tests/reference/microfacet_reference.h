@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cmath>
+#include <complex>
 
 #include "strata/vector.h"
 
@@ -74,16 +75,17 @@ inline double fresnel_dielectric_exact(double cos1, double n1, double n2) {
     return 0.5 * (rs * rs + rp * rp);
 }
 
-/// Unpolarised reflectance of a conductor of relative complex index eta + i k,
-/// real-arithmetic closed form (a^2 + b^2 formulation of the complex cosine).
+/// Unpolarised reflectance of a conductor of relative complex index eta + i k:
+/// the complex amplitude coefficients with Snell's law in complex numbers
+/// (the library uses the real-arithmetic a^2 + b^2 form, so the two are
+/// independent derivations).
 inline double fresnel_conductor_exact(double cos_t, double eta, double k) {
-    const double c = std::abs(cos_t), c2 = c * c, s2 = 1.0 - c2;
-    const double t0 = eta * eta - k * k - s2;
-    const double a2b2 = std::sqrt(t0 * t0 + 4.0 * eta * eta * k * k);
-    const double a = std::sqrt(std::max(0.0, 0.5 * (a2b2 + t0)));
-    const double rs = (a2b2 - 2.0 * a * c + c2) / (a2b2 + 2.0 * a * c + c2);
-    const double rp = rs * (c2 * a2b2 - 2.0 * a * c * s2 + s2 * s2) / (c2 * a2b2 + 2.0 * a * c * s2 + s2 * s2);
-    return 0.5 * (rs + rp);
+    const double c = std::abs(cos_t);
+    const std::complex<double> n(eta, k);
+    const std::complex<double> cos_tr = std::sqrt(1.0 - (1.0 - c * c) / (n * n));
+    const std::complex<double> rs = (c - n * cos_tr) / (c + n * cos_tr);
+    const std::complex<double> rp = (n * c - cos_tr) / (n * c + cos_tr);
+    return 0.5 * (std::norm(rs) + std::norm(rp));
 }
 
 struct RoughSurface {
