@@ -1,9 +1,12 @@
 // The unidirectional position-free estimator (docs/unidirectional.md): the
 // shared random walk from one side, with next-event estimation from every
 // vertex that scatters, through whatever chain of delta layers lies between
-// it and the exit, combined by MIS with the walk's own sampled directions.
+// it and the exit, combined by MIS with the walk's own sampled directions
+// and with the exit's light carried on through the events of X.
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 
 #include "strata/estimators.h"
 #include "strata/mis.h"
@@ -15,12 +18,27 @@ namespace {
 
 constexpr double sqr(double x) { return x * x; }
 
-// The bounce light is sampled where X is glossy (is_glossy, kGlossyAlpha):
-// there evaluating X at the walk's arrival is heavy-tailed. At a rougher X it
-// only adds work and a strategy no better than the others (a coated conductor
-// with X = base, docs/unidirectional.md: relative variance per sample x0.30
-// at base roughness 0.02, x0.59 at 0.05, x0.96 at 0.1, x1.31 at 0.2, for
-// ~15-40% more time per sample).
+// The longest light subpath: kGlossyLightEvents events on a stack with a
+// glossy interface (light trapped by total internal reflection over a bright
+// glossy base makes 30-60 events at grazing light; Russian roulette ends most
+// subpaths after one or two), two on any other (more only add work there).
+// A bound on the strategies, not on the paths: the walk's own strategies
+// reach every path, so the estimate stays unbiased.
+constexpr int kGlossyLightEvents = 128;
+constexpr int kLightEvents = 2;
+
+// A density per solid angle of direction d in a slab of index eta, per unit
+// horizontal momentum instead: p / (eta^2 |d.z|). The momentum eta d.xy is
+// what a delta chain keeps, so densities of one segment taken at its two
+// ends, in different slabs, compare directly in this measure.
+inline double per_momentum(double pdf, double eta, double cos) { return pdf / (sqr(eta) * std::abs(cos)); }
+
+// The bounce (reflected) light is sampled only where X is glossy (is_glossy,
+// kGlossyAlpha): there evaluating X at the walk's arrival is heavy-tailed. At
+// a rougher X it only adds work and a strategy no better than the others (a
+// coated conductor with X = base, docs/unidirectional.md: relative variance
+// per sample x0.30 at base roughness 0.02, x0.59 at 0.05, x0.96 at 0.1, x1.31
+// at 0.2, for ~15-40% more time per sample).
 
 // Connects the walk's scattering vertices to w_target through the exit
 // (docs/unidirectional.md). The exit's chain (SpecularChain) carries light, in
@@ -32,51 +50,58 @@ constexpr double sqr(double x) { return x * x; }
 //    walk (NEE); the walk's own direction, carried to the exit through the
 //    chain of its momentum, evaluates the exit's f (the walk's strategy).
 // Where the exit's run of delta layers ends at a scattering interface X, the
-// exit's light arriving there is also sampled by X once per walk, each way X
-// scatters it: transmitted beyond an interior X (the deep light) and, where
-// X is glossy, reflected back toward the exit (the bounce light); the deep
-// light that comes back to X is sampled by X once more, through it (the
-// second deep light) and, glossy X, reflected by it (the reflected deep
-// light). Vertices the sampled light reaches connect to it, so X is sampled
-// from the exit's side instead
-// of evaluated at the walk's arbitrary arrival, which matters when X is
-// glossy. The strategies that can produce a path are combined by the power
-// heuristic, their densities expressed per solid angle at the vertices whose
-// directions they choose.
+// exit's light arriving at X is carried on once per walk as a light subpath
+// of interface events: X samples it (adjoint), a chain carries it to the
+// next scattering interface it meets (back at X, or the end of the run it
+// went into), that one samples it, and so on. The walk's vertices connect to
+// every event, so any run of interface events that ends the path can be
+// taken by the light instead of evaluated at the walk's arbitrary arrival.
+// That matters where interfaces are glossy: off the specular direction one
+// of k glossy events takes the whole deviation, and each position of it
+// needs its own strategy (light trapped between two glossy interfaces by
+// total internal reflection makes k large). The strategies that can produce
+// a path are combined by the power heuristic, their densities compared per
+// unit momentum (per_momentum).
 class UniEstimator {
 public:
+    /// One event of the light subpath at X: X sampled the light arriving
+    /// there, and `chain` carries the sampled direction on.
+    struct LightEvent {
+        SpecularChain chain;
+        int iface = -1;        // where the light scattered
+        Spectrum weight{0.0};  // everything from the exit to the sampled direction, over its densities
+        bool down = true;      // the sampled direction heads down
+        double pdf = 0;        // X's density of it, per momentum
+        double walk_pdf = 0;   // the walk's density at X of the reverse of the light's arrival, per momentum
+        // Sum over the strategies that take more of this subpath by the walk
+        // (docs/unidirectional.md, "The light at X"), per (walk density / this
+        // event's density)^2 at the connecting vertex.
+        double later = 0;
+    };
+    using LightEvents = std::array<LightEvent, kGlossyLightEvents>;
+
     UniEstimator(const Stack& stack, const Vec3& w_target, TransportMode mode, SpecularChain& nee_chain,
-                 SpecularChain& hit_chain, SpecularChain& deep_chain, SpecularChain& deep2_chain,
-                 SpecularChain& bounce_chain, SpecularChain& deep_bounce_chain,
-                 std::optional<ScatteredDirection>* sampled)
+                 SpecularChain& hit_chain, LightEvents& light, std::optional<ScatteredDirection>* sampled)
         : stack_(stack), w_target_(w_target), mode_(mode), exit_top_(w_target.z > 0),
           exit_iface_(exit_top_ ? 0 : stack.num_interfaces() - 1), exit_(stack.interface(exit_iface_)),
           exit_slab_(exit_top_ ? 0 : stack.num_slabs() - 1),
           eta_exit_(stack.num_slabs() > 0 ? stack.slab(exit_slab_).ior : 1.0), nee_(nee_chain), hit_(hit_chain),
-          sampled_(sampled), deep_{deep_chain}, deep2_{deep2_chain}, bounce_{bounce_chain},
-          deep_bounce_{deep_bounce_chain} {
+          light_(light), sampled_(sampled) {
         // X, where the exit's run of delta layers ends at a scattering interface.
         // Set whatever a walk samples: the other strategies' MIS weights depend on
-        // whether the lights at X could produce a path.
+        // which light events could produce a path.
         const int X = stack.num_slabs() > 0 ? stack.outer_delta_run(exit_top_).end : -1;
-        if (X < 0 || stack.interface(X).delta()) return;
+        if (X < 0 || !light_lobes(X)) return;
         x_iface_ = X;
         near_slab_ = exit_top_ ? X - 1 : X;
-        eta_near_ = stack.slab(near_slab_).ior;
-        const InterfaceDesc& xd = stack.desc().interfaces[std::size_t(X)];
-        bounce_possible_ = is_glossy(xd);
-        if (X > 0 && X < stack.num_interfaces() - 1) {
-            deep_slab_ = exit_top_ ? X : X - 1;
-            eta_deep_ = stack.slab(deep_slab_).ior;
-            // Light beyond X can come back to it when something there reflects specularly.
-            const Stack::DeltaRun r = stack.delta_run_from(deep_slab_, exit_top_);
-            deep2_possible_ = r.slabs > 1 || r.closed;
-            deep_bounce_possible_ = deep2_possible_ && bounce_possible_;
-        }
+        max_light_ = kLightEvents;
+        for (int i = 0; i < stack.num_interfaces(); ++i)
+            if (!stack.interface(i).delta() && is_glossy(stack.desc().interfaces[std::size_t(i)]))
+                max_light_ = kGlossyLightEvents;
     }
 
     /// Presample the exit's connection direction (rough exit) or compute the
-    /// fixed one (smooth exit), solve the chain for it, and the lights at X.
+    /// fixed one (smooth exit), solve the chain for it, and the light at X.
     void prepare(Rng& rng) {
         const double uc = rng.next(), u1 = rng.next(), u2 = rng.next();
         const double eta_out = exit_top_ ? stack_.top_ior() : stack_.bottom_ior();
@@ -91,13 +116,12 @@ public:
             const auto ws = exit_.sample(w_target_, uc, u1, u2, adjoint(mode_), Lobes::Transmission);
             if (ws && ws->pdf > 0 && ws->wi.z != 0) {
                 nee_weight_ = ws->f * (std::abs(ws->wi.z) / ws->pdf);
-                nee_pdf_ = ws->pdf;
-                nee_cos_ = std::abs(ws->wi.z);
+                nee_pdf_ = per_momentum(ws->pdf, eta_exit_, ws->wi.z);
                 nee_.solve(stack_, exit_top_, eta_exit_ * ws->wi.x, eta_exit_ * ws->wi.y, adjoint(mode_), false);
                 has_nee_ = !nee_weight_.is_black();
             }
         }
-        prepare_x_lights(rng);
+        prepare_light(rng);
     }
 
     void at_vertex(const WalkVertex& v) {
@@ -111,16 +135,11 @@ public:
             if (has_above) connect(v, above, exit_top_);
             if (has_below) connect(v, below, !exit_top_);
         }
-        for (const XLight* L : {&deep_, &bounce_})
-            if (L->on) {
-                if (has_above) connect_x(v, above, L->down, *L);
-                if (has_below) connect_x(v, below, !L->down, *L);
-            }
-        for (const XLight* L : {&deep2_, &deep_bounce_})
-            if (L->on) {
-                if (has_above) connect_second(v, above, L->down, *L);
-                if (has_below) connect_second(v, below, !L->down, *L);
-            }
+        for (int j = 0; j < light_count_; ++j) {
+            const LightEvent& L = light_[std::size_t(j)];
+            if (has_above) connect_light(v, above, L.down, j);
+            if (has_below) connect_light(v, below, !L.down, j);
+        }
     }
 
     void scattered(const WalkVertex& v, const WalkScatter& s) {
@@ -132,113 +151,90 @@ public:
         }
         if (v.delta) return;
         if (!exit_.delta()) exit_hit(v, s);
-        // The last two scattering vertices, for the weights at X.
-        prev2_pdf_ = prev_pdf_;
-        prev2_jacobian_ = prev_jacobian_;
-        prev_pdf_ = s.pdf;
-        prev_jacobian_ = sqr(stack_.slab(s.slab).ior) * std::abs(s.w_out.z);
-        prev_second_ = 0;
-        if (deep2_possible_ && v.iface == x_iface_ && prev2_pdf_ > 0 && s.slab == deep_slab_) {
-            // X left toward the deep light's side after a scattering vertex: crossed from
-            // the exit's side, the second deep light's density of the arrival; reflected
-            // on the far side, the reflected deep light's; per solid angle at the vertex
-            // before (see connect_second).
-            const Vec3 wb = -v.w_in;
-            const int from = slab_toward(stack_, x_iface_, wb);
-            if (const double eta = second_light_eta(from); eta > 0) {
-                const Lobes lobe = from == near_slab_ ? Lobes::Transmission : Lobes::Reflection;
-                prev_second_ = stack_.interface(x_iface_).pdf(s.w_out, wb, lobe) * prev2_jacobian_ /
-                               (sqr(eta) * std::abs(wb.z));
-            }
+        // The ratio for the light taking this vertex too, after a later one;
+        // kept while the walk's scattering vertices stay at interfaces.
+        const double r = light_ratio(v, s.w_out, false);
+        if (r > 0) {
+            // sums_[m] = sum over k < m of the products of the k newest ratios
+            // squared: one more ratio in front gives 1 + r^2 sums_[m - 1].
+            history_count_ = std::min(history_count_ + 1, kGlossyLightEvents);
+            for (int m = history_count_ + 1; m >= 1; --m) sums_[std::size_t(m)] = 1.0 + r * r * sums_[std::size_t(m - 1)];
+        } else {
+            history_count_ = 0;
         }
+        prev_pdf_ = per_momentum(s.pdf, stack_.slab(s.slab).ior, s.w_out.z);
     }
 
     Spectrum f{0.0};
+    /// Work for the method choice's cost model: light events sampled, and
+    /// connections to them evaluated.
+    int light_events() const { return light_count_; }
+    std::uint64_t light_connections = 0;
 
 private:
-    // The exit's light sampled at X by one of X's lobes, carried on by a chain.
-    struct XLight {
-        SpecularChain& chain;
-        bool on = false;
-        bool down = true;      // the sampled direction heads down
-        Spectrum weight{0.0};  // everything from the exit to the sampled direction, over its density
-        double pdf = 0;        // X's density of the sampled direction
-        double cos = 1;        // its |cos|
-        double eta = 1;        // index of the slab it enters
-        double walk_pdf = 0;   // the walk's density at X of turning the reverse of it toward the exit's light
-    };
-
     // Value and density of scattering at v along d (interface f without
-    // cosine; phase per unit depth along d at a medium vertex), and the
-    // reverse density of the lobe d -> -v.w_in (what a light sampled at this
-    // interface from d would give the walk's arrival).
+    // cosine; phase per unit depth along d at a medium vertex), the walk's
+    // density of d per momentum, and the light's at X of the walk's arrival
+    // given d (per solid angle).
     struct VertexEval {
         Spectrum value{0.0};
         double pdf = 0, pdf_rev = 0;
     };
-    VertexEval evaluate_vertex(const WalkVertex& v, const Vec3& d) const {
+    // The lobes the light samples at interface i: it crosses an interior one,
+    // and reflects off a glossy one; none at a delta interface (the chains
+    // carry those) or at a rough or diffuse outer one.
+    std::optional<Lobes> light_lobes(int i) const {
+        if (stack_.interface(i).delta()) return std::nullopt;
+        const bool interior = i > 0 && i < stack_.num_interfaces() - 1;
+        const bool glossy = is_glossy(stack_.desc().interfaces[std::size_t(i)]);
+        if (interior && glossy) return Lobes::All;
+        if (interior) return Lobes::Transmission;
+        if (glossy) return Lobes::Reflection;
+        return std::nullopt;
+    }
+    // The lobes the walk samples at interface i from inside: an outer
+    // interface's reflection only, unless it also samples the way out.
+    Lobes walk_lobes(int i) const {
+        return (i == 0 || i == stack_.num_interfaces() - 1) && !sampled_ ? Lobes::Reflection : Lobes::All;
+    }
+
+    VertexEval evaluate_vertex(const WalkVertex& v, int slab, const Vec3& d) const {
+        const double eta = stack_.slab(slab).ior;
         if (v.medium()) {
             const double p = stack_.slab(v.slab).phase.eval(v.w_in, d);
-            return {Spectrum(p / std::abs(d.z)), p, p};
+            return {Spectrum(p / std::abs(d.z)), per_momentum(p, eta, d.z), 0.0};
         }
         const Vec3 wb = -v.w_in;
         const Lobes lobe = wb.z * d.z > 0 ? Lobes::Reflection : Lobes::Transmission;
         if (!has(v.lobes, lobe)) return {};
-        const InterfaceEval e = stack_.interface(v.iface).evaluate(wb, d, mode_, v.lobes, lobe);
-        return {e.f, e.pdf_fwd, e.pdf_rev};
+        const InterfaceEval e =
+            stack_.interface(v.iface).evaluate(wb, d, mode_, v.lobes, light_lobes(v.iface).value_or(Lobes::All));
+        return {e.f, per_momentum(e.pdf_fwd, eta, d.z), e.pdf_rev};
     }
 
-    // The exit side's density of the direction d (walk heading toward the
-    // exit in `slab`), per solid angle there: the exit's sample carried
-    // through the chain, d(omega_e)/d(omega) = eta^2 |d.z| / (eta_e^2 |de.z|).
-    double exit_density(double exit_pdf, double exit_cos, int slab, const Vec3& d) const {
-        return exit_pdf * sqr(stack_.slab(slab).ior) * std::abs(d.z) / (sqr(eta_exit_) * exit_cos);
+    // At an interface vertex v reached from an earlier scattering vertex and
+    // leaving along d: the light's density of the walk's arrival (v's
+    // interface sampling it from d) over the walk's own, per momentum; 0 where
+    // the light cannot scatter so. The light's first event is at X only
+    // (`first`). rev, when known, is the interface's density of the arrival
+    // given d, per solid angle.
+    double light_ratio(const WalkVertex& v, const Vec3& d, bool first, double rev = -1) const {
+        if (v.medium() || !(prev_pdf_ > 0) || (first && v.iface != x_iface_)) return 0;
+        const std::optional<Lobes> lobes = light_lobes(v.iface);
+        if (!lobes) return 0;
+        const Vec3 wb = -v.w_in;
+        const int from = slab_toward(stack_, v.iface, wb);
+        if (from < 0) return 0;
+        if (rev < 0) rev = stack_.interface(v.iface).pdf(d, wb, *lobes);
+        return per_momentum(rev, stack_.slab(from).ior, wb.z) / prev_pdf_;
     }
-    // A light's density of its direction at X, per solid angle at a vertex
-    // connecting to it along d in `slab`.
-    double light_density(const XLight& L, int slab, const Vec3& d) const {
-        return L.pdf * sqr(stack_.slab(slab).ior) * std::abs(d.z) / (sqr(L.eta) * L.cos);
-    }
-    // The density a light at X gives the walk's arrival there (wb, pointing
-    // back into a slab of index eta), per solid angle at the walk's last
-    // scattering vertex: X's density of wb carried back to that vertex.
-    double arrival_density(double x_rev_pdf, double eta, const Vec3& wb) const {
-        return x_rev_pdf * prev_jacobian_ / (sqr(eta) * std::abs(wb.z));
-    }
-
-    // Which light at X could also have produced the walk's last step, when v
-    // is X itself reached after a scattering vertex and scatters toward the
-    // exit: arriving from beyond X (crossing it), the deep light; from the
-    // exit's side (reflecting), the bounce light.
-    enum class AtX : std::uint8_t { None, Deep, Bounce };
-    AtX at_x(const WalkVertex& v) const {
-        if (x_iface_ < 0 || v.iface != x_iface_ || !(prev_pdf_ > 0)) return AtX::None;
-        const int from = slab_toward(stack_, x_iface_, -v.w_in);
-        if (from == near_slab_) return bounce_possible_ ? AtX::Bounce : AtX::None;
-        return from == deep_slab_ && deep_slab_ >= 0 ? AtX::Deep : AtX::None;
-    }
-    // A walk at X that arrived from slab `from` and leaves toward the deep
-    // side could also have been produced by a light that met X twice: crossing
-    // X from the exit's side, the second deep light; reflecting on the deep
-    // side, the reflected deep light. The index of the slab of that arrival,
-    // or 0 when no such light exists.
-    double second_light_eta(int from) const {
-        if (from == near_slab_) return eta_near_;
-        return from == deep_slab_ && deep_bounce_possible_ ? eta_deep_ : 0.0;
-    }
-    // Power-heuristic weight of the walk's last step toward the exit (NEE or
-    // the walk's own direction) at v: `mine` and `other` are this strategy's
-    // and the other one's densities of the (last vertex, v) directions, q the
-    // exit side's density of the direction toward the exit, and x_rev X's
-    // reverse density of the arrival when v is X.
-    double weight_at(const WalkVertex& v, double mine, double other, double q, double x_rev) const {
-        const AtX x = at_x(v);
-        if (x == AtX::None) return power_heuristic(mine, other);
-        const double eta = x == AtX::Deep ? eta_deep_ : eta_near_;
-        const double s = q * arrival_density(x_rev, eta, -v.w_in);
-        const double fourth = x == AtX::Deep ? s * prev_second_ : 0.0;
-        const double common = fourth > 0 ? prev2_pdf_ : 1.0;
-        return deep_weight(prev_pdf_ * mine, prev_pdf_ * other, s, fourth, common);
+    // Sum of (p_t' / p_t)^2 over the strategies t' that leave more of the
+    // path's tail to the light: the first takes the vertex at hand (ratio r),
+    // each further one also the walk's previous interface vertex, at most
+    // `terms` of them.
+    double earlier(double r, int terms) const {
+        if (!(r > 0) || terms <= 0) return 0;
+        return r * r * sums_[std::size_t(std::min(terms, history_count_ + 1))];
     }
 
     // NEE from v into `slab`, heading toward the exit or away from it.
@@ -248,13 +244,12 @@ private:
         const Spectrum C = nee_.weight(stack_, slab, v.z, toward_exit);
         if (C.is_black()) return;
         const Vec3 d = -nee_.direction(stack_, slab, toward_exit);
-        const VertexEval e = evaluate_vertex(v, d);
+        const VertexEval e = evaluate_vertex(v, slab, d);
         if (e.value.is_black()) return;
-        // This strategy's density at v is the exit's (1 for a smooth exit, where
-        // only NEE can produce the path); the walk's own is e.pdf (rough exit).
-        const double q = exit_.delta() ? 1.0 : exit_density(nee_pdf_, nee_cos_, slab, d);
-        const double other = exit_.delta() ? 0.0 : e.pdf;
-        const double wt = exit_.delta() && at_x(v) == AtX::None ? 1.0 : weight_at(v, q, other, q, e.pdf_rev);
+        // The other strategies: the walk's own direction into a rough exit, and
+        // the light taking v (at X) and the walk's interface vertices before it.
+        const double later = exit_.delta() ? 0.0 : sqr(e.pdf / nee_pdf_);
+        const double wt = 1.0 / (1.0 + later + earlier(light_ratio(v, d, true, e.pdf_rev), max_light_));
         f += v.beta * e.value * C * nee_weight_ * wt;
     }
 
@@ -273,124 +268,92 @@ private:
         if (e.f.is_black()) return;
         const Spectrum C = hit_.weight(stack_, s.slab, v.z, toward_exit);
         if (C.is_black()) return;
-        const double q = exit_density(e.pdf_rev, std::abs(de.z), s.slab, d);
-        double x_rev = 0;
-        if (at_x(v) != AtX::None) {
-            const Vec3 wb = -v.w_in;
-            x_rev = stack_.interface(v.iface).pdf(d, wb, wb.z * d.z > 0 ? Lobes::Reflection : Lobes::Transmission);
-        }
-        const double wt = weight_at(v, s.pdf, q, q, x_rev);
+        // NEE (the exit's density over the walk's), then the light as well.
+        const double r = per_momentum(e.pdf_rev, eta_exit_, de.z) / per_momentum(s.pdf, eta, d.z);
+        const double wt = 1.0 / (1.0 + sqr(r) * (1.0 + earlier(light_ratio(v, d, true), max_light_)));
         // The chain is adjoint; the walk's own refractions differ by (eta / eta_exit)^2 in total.
         f += s.beta * C * e.f * (sqr(eta / eta_exit_) * wt);
     }
 
-    // Sample X (adjoint) with `lobe` from light arriving along `arriving`,
-    // carrying `carried`, into `slab`, and solve L's chain from there.
-    void sample_x_light(XLight& L, const Vec3& arriving, const Spectrum& carried, Lobes lobe, int slab, double eta,
-                        double uc, double u1, double u2) {
-        const Interface& I = stack_.interface(x_iface_);
-        const auto xs = I.sample(-arriving, uc, u1, u2, adjoint(mode_), lobe);
-        if (!xs || !(xs->pdf > 0) || xs->wi.z == 0 || slab_toward(stack_, x_iface_, xs->wi) != slab) return;
-        L.weight = carried * xs->f * (std::abs(xs->wi.z) / xs->pdf);
-        if (L.weight.is_black()) return;
-        L.pdf = xs->pdf;
-        L.cos = std::abs(xs->wi.z);
-        L.down = xs->wi.z < 0;
-        L.eta = eta;
-        // The walk samples an outer interface's reflection only, unless it also samples the way out.
-        const bool outer = x_iface_ == 0 || x_iface_ == stack_.num_interfaces() - 1;
-        L.walk_pdf = I.pdf(xs->wi, -arriving, outer && !sampled_ ? Lobes::Reflection : Lobes::All);
-        L.chain.solve_from(stack_, slab, L.down, eta * xs->wi.x, eta * xs->wi.y, adjoint(mode_), false);
-        L.on = true;
+    // The light subpath: the exit's light arriving at X from the exit's side,
+    // sampled there (light_lobes), carried by a chain to the next interface
+    // that scatters it (back where it scattered, or the end of the run it
+    // went into: one of the two, chosen by weight), sampled there, and so on,
+    // up to max_light_ events or Russian roulette. The choice is not in the MIS weights (no
+    // density is; the weights only need to sum to one over the strategies
+    // that can produce a path), only in the event's weight.
+    void prepare_light(Rng& rng) {
+        if (x_iface_ < 0 || !has_nee_ || !nee_.reaches(near_slab_)) return;
+        Spectrum carried = nee_weight_ * nee_.weight(stack_, near_slab_, stack_.depth(x_iface_), true);
+        Vec3 arriving = nee_.direction(stack_, near_slab_, true);  // the light's direction arriving at X
+        int at = x_iface_, from = near_slab_;
+        // The density of the light's arrival at its previous event (the exit's
+        // sample; a smooth exit has no other strategy) and the later terms there.
+        double prev_pdf = nee_pdf_, prev_later = exit_.delta() ? 0.0 : 1.0;
+        for (int j = 0; j < max_light_ && !carried.is_black(); ++j) {
+            const std::optional<Lobes> lobes = light_lobes(at);
+            if (!lobes) return;
+            const Interface& I = stack_.interface(at);
+            const double uc = rng.next(), u1 = rng.next(), u2 = rng.next();
+            const auto xs = I.sample(-arriving, uc, u1, u2, adjoint(mode_), *lobes);
+            if (!xs || !(xs->pdf > 0) || xs->wi.z == 0) return;
+            const int slab = slab_toward(stack_, at, xs->wi);
+            if (slab < 0) return;
+            LightEvent& L = light_[std::size_t(j)];
+            L.weight = carried * xs->f * (std::abs(xs->wi.z) / xs->pdf);
+            if (L.weight.is_black()) return;
+            const double eta = stack_.slab(slab).ior;
+            L.iface = at;
+            L.down = xs->wi.z < 0;
+            L.pdf = per_momentum(xs->pdf, eta, xs->wi.z);
+            L.walk_pdf = per_momentum(I.pdf(xs->wi, -arriving, walk_lobes(at)), stack_.slab(from).ior, arriving.z);
+            L.later = 1.0 + (prev_later > 0 ? sqr(L.walk_pdf / prev_pdf) * prev_later : 0.0);
+            L.chain.solve_from(stack_, slab, L.down, eta * xs->wi.x, eta * xs->wi.y, adjoint(mode_), false);
+            light_count_ = j + 1;
+            if (!L.chain.reaches(slab)) return;
+            // Where it scatters next: back at `at`, or at the far end of its run.
+            const Spectrum back = L.chain.weight(stack_, slab, stack_.depth(at), false);
+            const Stack::DeltaRun run = stack_.delta_run_from(slab, L.down);
+            const int last = L.down ? slab + run.slabs - 1 : slab - run.slabs + 1;
+            const bool far_ok = run.end >= 0 && !run.closed && L.chain.reaches(last);
+            const Spectrum ahead = far_ok ? L.chain.weight(stack_, last, stack_.depth(run.end), true) : Spectrum(0.0);
+            const double pb = back.max(), pa = ahead.max();
+            if (!(pb + pa > 0)) return;
+            if (rng.next() * (pb + pa) < pb) {
+                carried = L.weight * back / (pb / (pb + pa));
+                arriving = L.chain.direction(stack_, slab, false);
+                from = slab;
+            } else {
+                carried = L.weight * ahead / (pa / (pb + pa));
+                arriving = L.chain.direction(stack_, last, true);
+                at = run.end;
+                from = last;
+            }
+            // Russian roulette against the first event's weight: light that leaks
+            // out (a few percent back from a smooth coat) stops soon, light
+            // trapped by total internal reflection goes on.
+            const double q = std::min(1.0, carried.max() / light_[0].weight.max());
+            if (!(q > 0) || rng.next() >= q) return;
+            carried /= q;
+            prev_pdf = L.pdf;
+            prev_later = L.later;
+        }
     }
 
-    // The lights at X: the exit's light arriving at X sampled through it (the
-    // deep light, interior X only) and reflected by it (the bounce light); and
-    // where the deep light can come back to X, the second deep light.
-    void prepare_x_lights(Rng& rng) {
-        if (x_iface_ < 0 || (deep_slab_ < 0 && !bounce_possible_)) return;
-        const double uc = rng.next(), u1 = rng.next(), u2 = rng.next();
-        const double vc = rng.next(), v1 = rng.next(), v2 = rng.next();
-        if (!has_nee_ || !nee_.reaches(near_slab_)) return;
-        const Spectrum at_x = nee_.weight(stack_, near_slab_, stack_.depth(x_iface_), true);
-        if (at_x.is_black()) return;
-        const Vec3 dx = nee_.direction(stack_, near_slab_, true);  // the light's direction arriving at X
-        // The exit side's density of X's direction toward the exit (-dx): the
-        // walk's strategy at X for these paths.
-        x_exit_q_ = exit_.delta() ? 1.0 : exit_density(nee_pdf_, nee_cos_, near_slab_, -dx);
-        const Spectrum carried = nee_weight_ * at_x;
-        if (deep_slab_ >= 0)
-            sample_x_light(deep_, dx, carried, Lobes::Transmission, deep_slab_, eta_deep_, uc, u1, u2);
-        if (bounce_possible_)
-            sample_x_light(bounce_, dx, carried, Lobes::Reflection, near_slab_, eta_near_, vc, v1, v2);
-        if (!deep2_possible_) return;
-        const double wc = rng.next(), w1 = rng.next(), w2 = rng.next();
-        const double bc = rng.next(), b1 = rng.next(), b2 = rng.next();
-        if (!deep_.on || !deep_.chain.reaches(deep_slab_)) return;
-        const Spectrum back = deep_.chain.weight(stack_, deep_slab_, stack_.depth(x_iface_), false);
-        if (back.is_black()) return;
-        const Vec3 db = deep_.chain.direction(stack_, deep_slab_, false);  // heading back to X
-        const Spectrum returned = deep_.weight * back;
-        sample_x_light(deep2_, db, returned, Lobes::Transmission, near_slab_, eta_near_, wc, w1, w2);
-        if (deep_bounce_possible_)
-            sample_x_light(deep_bounce_, db, returned, Lobes::Reflection, deep_slab_, eta_deep_, bc, b1, b2);
-    }
-
-    // The walk's density at X of turning L's reverse toward the exit's light,
-    // then the exit's density (a rough exit only: the walk's strategy there).
-    double walk_through(const XLight& L) const { return exit_.delta() ? 0.0 : L.walk_pdf; }
-
-    // NEE from v to the deep or the bounce light, heading away from X (or,
-    // after a specular reflection, back toward it).
-    void connect_x(const WalkVertex& v, int slab, bool away, const XLight& L) {
+    // NEE from v to the light's event j, heading away from X (or, after a
+    // delta reflection, back toward it).
+    void connect_light(const WalkVertex& v, int slab, bool away, int j) {
+        const LightEvent& L = light_[std::size_t(j)];
         const Spectrum C = L.chain.weight(stack_, slab, v.z, away);
         if (C.is_black()) return;
         const Vec3 d = -L.chain.direction(stack_, slab, away);
-        const VertexEval e = evaluate_vertex(v, d);
+        const VertexEval e = evaluate_vertex(v, slab, d);
+        ++light_connections;
         if (e.value.is_black()) return;
-        // Densities of the (v, X) directions: this strategy's, the walk's with the
-        // exit's at X, and the walk's at both (rough exit).
-        const double s = x_exit_q_ * light_density(L, slab, d);
-        const double c = e.pdf * x_exit_q_, a = e.pdf * walk_through(L);
-        // At X itself after a scattering vertex, toward the deep light: crossed from
-        // the exit's side, the second deep light can produce the path too; reflected
-        // on the far side, the reflected deep light.
-        double c2 = 0;
-        const Vec3 wb = -v.w_in;
-        if (&L == &deep_ && deep2_possible_ && v.iface == x_iface_ && prev_pdf_ > 0)
-            if (const double eta = second_light_eta(slab_toward(stack_, x_iface_, wb)); eta > 0)
-                c2 = s * arrival_density(e.pdf_rev, eta, wb);
-        const double wt = deep_weight(s, a, c, c2, c2 > 0 ? prev_pdf_ : 1.0);
-        f += v.beta * e.value * C * L.weight * wt;
-    }
-
-    // Power heuristic weight of the first of four strategies' densities, the
-    // first three sharing the factor `common` that the fourth lacks.
-    static double deep_weight(double mine, double o1, double o2, double fourth, double common) {
-        const double m = mine * common, a = o1 * common, b = o2 * common;
-        const double sum = m * m + a * a + b * b + fourth * fourth;
-        return sum > 0 ? m * m / sum : 0.0;
-    }
-
-    // NEE from v to a light that met X twice: the deep light come back to X
-    // from beyond it (after a specular reflection there, e.g. off a smooth
-    // mirror) and sampled by X again, through it toward the exit (the second
-    // deep light, L = deep2_) or reflected back beyond it (the reflected deep
-    // light, L = deep_bounce_). Densities of the (v, X's first event, X's
-    // second event) directions, in the walk's order: this strategy's (X
-    // sampled at both), the deep light's (X's first event evaluated), the
-    // walk's to X and on through its first event with the exit's light at the
-    // second, and the walk's at all three (rough exit).
-    void connect_second(const WalkVertex& v, int slab, bool away, const XLight& L) {
-        const Spectrum C = L.chain.weight(stack_, slab, v.z, away);
-        if (C.is_black()) return;
-        const Vec3 d = -L.chain.direction(stack_, slab, away);
-        const VertexEval e = evaluate_vertex(v, d);
-        if (e.value.is_black()) return;
-        const double light = x_exit_q_ * deep_.pdf;  // the exit's light sampled through X's last crossing
-        const double mine = light * light_density(L, slab, d);
-        const double b = e.pdf * light, c = e.pdf * L.walk_pdf * x_exit_q_, a = e.pdf * L.walk_pdf * walk_through(deep_);
-        const double wt = deep_weight(mine, b, c, a, 1.0);
+        // The walk taking the light's events from this one on, and the light
+        // taking v and the walk's vertices before it at X (j + 1 events so far).
+        const double later = sqr(e.pdf / L.pdf) * L.later;
+        const double wt = 1.0 / (1.0 + later + earlier(light_ratio(v, d, false, e.pdf_rev), max_light_ - j - 1));
         f += v.beta * e.value * C * L.weight * wt;
     }
 
@@ -404,23 +367,22 @@ private:
     double eta_exit_;
     SpecularChain& nee_;
     SpecularChain& hit_;
+    LightEvents& light_;
     std::optional<ScatteredDirection>* sampled_;
     bool has_nee_ = false;
     Spectrum nee_weight_{0.0};  // the exit's adjoint weight f |cos| / p of the connection direction
-    double nee_pdf_ = 0, nee_cos_ = 1;
-    // X and its slabs on the exit's side (near) and beyond it (deep, an
-    // interior X only). Set whenever the stack has an X, whatever this walk
-    // samples: the weights of the other strategies need them.
-    int x_iface_ = -1, near_slab_ = -1, deep_slab_ = -1;
-    double eta_near_ = 1, eta_deep_ = 1;
-    bool deep2_possible_ = false, bounce_possible_ = false, deep_bounce_possible_ = false;
-    double x_exit_q_ = 0;  // the exit side's density of X's direction toward the exit
-    XLight deep_, deep2_, bounce_, deep_bounce_;
-    // The walk's last two scattering vertices: their densities, eta^2 |cos| of
-    // their directions, and, when the last one left X toward the deep side
-    // (crossing it or reflecting there), the density that the second or the
-    // reflected deep light gives the arrival there.
-    double prev_pdf_ = 0, prev_jacobian_ = 0, prev2_pdf_ = 0, prev2_jacobian_ = 0, prev_second_ = 0;
+    double nee_pdf_ = 0;        // the exit's density of it, per momentum
+    // X, where the light's first event is, and the slab on the exit's side of
+    // it. Set whenever the stack has an X, whatever this walk samples: the
+    // weights of the other strategies need them.
+    int x_iface_ = -1, near_slab_ = -1;
+    int max_light_ = 0, light_count_ = 0;
+    // The walk's last scattering vertex's density per momentum, and the
+    // light ratios (light_ratio) of its interface vertices since the last
+    // medium vertex: how many, and the sums `earlier` needs (sums_[1] = 1).
+    double prev_pdf_ = 0;
+    int history_count_ = 0;
+    std::array<double, kGlossyLightEvents + 2> sums_{0.0, 1.0};
     bool all_delta_ = true, diffuse_ = false;
 };
 
@@ -470,13 +432,17 @@ Spectrum walk_with_nee(const Stack& stack, const Vec3& w_start, const Vec3& w_ta
     if (n == 1 && !sampled) return f;
 
     // Per-thread chain storage: no allocation per sample once grown.
-    thread_local SpecularChain nee_chain, hit_chain, deep_chain, deep2_chain, bounce_chain, deep_bounce_chain;
+    thread_local SpecularChain nee_chain, hit_chain;
+    thread_local UniEstimator::LightEvents light;
     if (n > 1) f += through_chain(stack, w_start, w_target, mode, hit_chain);
-    UniEstimator est(stack, w_target, mode, nee_chain, hit_chain, deep_chain, deep2_chain, bounce_chain,
-                     deep_bounce_chain, sampled);
+    UniEstimator est(stack, w_target, mode, nee_chain, hit_chain, light, sampled);
     if (n > 1) est.prepare(rng);
     const WalkPurpose purpose = sampled ? WalkPurpose::Sample : WalkPurpose::Estimate;
     random_walk(stack, w_start, mode, purpose, rng, opt, opt.safety_cap, diag, est);
+    if (diag) {
+        diag->vertices += std::uint64_t(est.light_events());
+        diag->connections += est.light_connections;
+    }
     f += est.f;
     if (!f.is_finite()) {
         if (diag) ++diag->invalid;

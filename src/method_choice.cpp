@@ -3,14 +3,10 @@
 //
 // Which one wins depends on the stack far more than on the directions: uni
 // is 2-4x more efficient on rough coats, diffuse bases, thick media and (with
-// its lights at the first scattering interface, docs/unidirectional.md) most
-// glossy stacks, while bdpt wins where uni has only sample-then-evaluate
-// strategies for a chain of glossy events longer than those lights follow
-// (three reflections off a glossy base under a smooth coat): there uni's
-// samples are heavy-tailed. The pilot measures that directly instead of
-// guessing it from roughness values, except on near-specular stacks (every
-// vertex glossy), where uni's deficit hides in samples too rare for a pilot
-// and bdpt is the rule.
+// its light subpath of interface events, docs/unidirectional.md) most glossy
+// stacks, while bdpt wins on a few stacks of smooth layers around a rough
+// interface and on thick bright media. The pilot measures that directly
+// instead of guessing it from roughness values.
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -30,6 +26,9 @@ namespace {
 constexpr double kUniFixed = 7.0;
 constexpr double kBdptPerVertex = 3.5;
 constexpr double kBdptPerConnection = 0.23;
+// uni counts its light subpath's events as vertices and its connections to
+// them like bdpt's (the same work: an interface evaluated, a weight summed).
+constexpr double kUniPerConnection = kBdptPerConnection;
 
 constexpr std::uint64_t kUniPilotSamples = 1 << 13;
 constexpr std::uint64_t kBdptPilotSamples = 1 << 10;
@@ -54,7 +53,7 @@ double relative_variance(const Estimate& e) {
 
 double work_per_sample(const Estimate& e, Method m) {
     const double n = double(e.samples);
-    if (m == Method::Uni) return kUniFixed + double(e.diag.vertices) / n;
+    if (m == Method::Uni) return kUniFixed + (double(e.diag.vertices) + kUniPerConnection * double(e.diag.connections)) / n;
     return (kBdptPerVertex * double(e.diag.vertices) + kBdptPerConnection * double(e.diag.connections)) / n;
 }
 
@@ -112,20 +111,6 @@ PilotComparison compare_pilots(const Estimate& u, const Estimate& b) {
     return r;
 }
 
-bool near_specular(const Stack& stack) {
-    if (stack.num_interfaces() < 2) return false;
-    for (int k = 0; k < stack.num_slabs(); ++k)
-        if (stack.slab(k).scatters()) return false;
-    bool glossy = false;
-    for (int i = 0; i < stack.num_interfaces(); ++i) {
-        if (stack.interface(i).delta()) continue;
-        const InterfaceDesc& d = stack.desc().interfaces[std::size_t(i)];
-        if (!is_glossy(d)) return false;
-        glossy = true;
-    }
-    return glossy;
-}
-
 MethodChoice choose_method(const Stack& stack, double min_gain) {
     MethodChoice choice;
     std::vector<std::pair<Vec3, Vec3>> pairs = {
@@ -157,8 +142,7 @@ MethodChoice choose_method(const Stack& stack, double min_gain) {
     }
     if (choice.pairs == 0) return choice;  // f is zero (all-delta stacks): nothing to choose
     choice.bdpt_over_uni = std::exp(log_sum / choice.pairs);
-    choice.near_specular = near_specular(stack);
-    choice.method = choice.near_specular || choice.bdpt_over_uni > min_gain ? Method::Bdpt : Method::Uni;
+    choice.method = choice.bdpt_over_uni > min_gain ? Method::Bdpt : Method::Uni;
     return choice;
 }
 

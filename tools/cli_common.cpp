@@ -68,14 +68,7 @@ std::optional<Method> method_option(const std::string& name) {
 }
 
 Method resolve_method(const std::optional<Method>& choice, const Stack& stack, double min_gain) {
-    if (choice) {
-        if (*choice == Method::Uni && near_specular(stack))
-            std::fprintf(stderr,
-                         "strata: warning: --method uni on a near-specular material (every vertex where light "
-                         "scatters is a glossy interface): uni's estimates there come out a few percent low at "
-                         "any affordable sample count (docs/unidirectional.md); auto and --method bdpt use bdpt\n");
-        return *choice;
-    }
+    if (choice) return *choice;
     const MethodChoice c = choose_method(stack, min_gain);
     if (c.diag.disagreements)
         std::fprintf(stderr,

@@ -48,24 +48,14 @@ Spectrum eval_sample(Method method, const Stack& stack, const Vec3& wi, const Ve
 
 /// Roughness (on either axis) below which an interface counts as glossy:
 /// there evaluating it at a direction the walk chose arbitrarily is
-/// heavy-tailed, and uni samples it from the exit's side as well (the bounce
-/// light, docs/unidirectional.md).
+/// heavy-tailed, and uni's light subpath reflects off it as well as crossing
+/// it (docs/unidirectional.md).
 inline constexpr double kGlossyAlpha = 0.1;
 /// A microfacet interface (not diffuse) rougher than smooth but below
 /// kGlossyAlpha on either axis; callers skip delta interfaces first.
 inline bool is_glossy(const InterfaceDesc& d) {
     return d.kind != InterfaceDesc::Kind::Diffuse && std::min(d.alpha_x, d.alpha_y) < kGlossyAlpha;
 }
-
-/// Every vertex where light can scatter is a glossy interface: no slab
-/// scatters, no interface is diffuse or rough (roughness kGlossyAlpha or
-/// more), at least one is glossy, and there are two interfaces or more.
-/// Off-specular light there comes from paths of many glossy events, any one
-/// of which may take the whole deviation; uni samples only the last few of
-/// them from the exit's side, and its estimates are heavy-tailed to the point
-/// of coming out several percent low (docs/unidirectional.md, "What stays
-/// heavy-tailed"), while bdpt samples every one from one side or the other.
-bool near_specular(const Stack& stack);
 
 /// The more efficient of `uni` and `bdpt` for a stack, by a deterministic
 /// pilot (src/method_choice.cpp, docs/bdpt-weights.md): at fixed direction
@@ -82,12 +72,8 @@ bool near_specular(const Stack& stack);
 /// zero where the other's is not, or lower beyond noise (5 combined standard
 /// errors), cannot win a pair. Such a disagreement is a bug in one of them;
 /// it is counted in diag.disagreements, and the CLI warns.
-///
-/// A near_specular stack gets bdpt whatever the pilots say: uni's error
-/// there hides in rare large samples that a short pilot does not draw.
 struct MethodChoice {
     Method method = Method::Uni;
-    bool near_specular = false;  ///< bdpt by rule (near_specular(stack)), not by the pilots
     /// Geometric mean over the pilot pairs of efficiency(bdpt) / efficiency(uni).
     double bdpt_over_uni = 0;
     int pairs = 0;  ///< pilot pairs where f is not zero

@@ -1,9 +1,10 @@
 // choose_method: the default estimator is the more efficient one per stack
-// (issue 3). The choice must be deterministic, must pick bdpt where uni's
-// samples are heavy-tailed (chains of glossy events: the car paint example, a
-// glossy base under a smooth coat) and uni where it is several times more
-// efficient (rough coats, diffuse bases, thick media). The decisive cases
-// below differ by 5x to 200x in efficiency, far from the threshold.
+// (issue 3). The choice must be deterministic, must pick bdpt where it is
+// several times more efficient and uni where uni is (rough coats, diffuse
+// bases, thick media, and since its light subpath the glossy stacks whose
+// chains of glossy events once made its samples heavy-tailed, pinned here by
+// their relative variances). The decisive cases below differ by 2x to 5x in
+// efficiency or more, away from the threshold.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -31,21 +32,28 @@ TEST(MethodChoice, IsDeterministic) {
 }
 
 // A glossy base under a smooth coat. The light the coat reflects back down
-// meets the base again; uni samples the base from the exit's side at the
-// last bounce (the bounce light), but a path of three base bounces whose
-// first one lies off its narrow lobe is still only evaluated there, at an
-// arrival sampled off the entrance's side. At grazing light (60 degrees) the
-// coat reflects enough for those paths to matter, and bdpt, which samples
-// them from the light's side, is far ahead.
+// meets the base again, and at grazing light (60 degrees) paths of several
+// base bounces carry much of f, any one of which may take the deviation from
+// the specular direction. uni's light subpath samples the base from the
+// exit's side at every bounce (docs/unidirectional.md, "The light subpath").
 const char* kGlossyBase = R"({"layers": [
     {"type": "dielectric", "roughness": 0},
     {"type": "medium", "ior": 1.5, "thickness": 1, "sigma_t": 0},
     {"type": "conductor", "eta": [0.2, 0.9, 1.1], "k": [3.9, 2.4, 2.2], "roughness": 0.02}]})";
 
-TEST(MethodChoice, PicksBdptForChainsOfGlossyEvents) {
-    const MethodChoice glossy_base = choose_method(from_json(kGlossyBase));
-    EXPECT_EQ(glossy_base.method, Method::Bdpt);
-    EXPECT_GT(glossy_base.bdpt_over_uni, 2.0);
+// Smooth layers around a rough interface, seen through the stack: one of the
+// few grid classes (smooth|absorb|rough0.3|clear|smooth>1.33) where bdpt is
+// several times more efficient (4.5x by the pilots).
+TEST(MethodChoice, PicksBdptWhereItIsClearlyMoreEfficient) {
+    const MethodChoice c = choose_method(from_json(R"({"top": {"ior": 1.0}, "bottom": {"ior": 1.33}, "layers": [
+        {"type": "dielectric", "roughness": 0},
+        {"type": "medium", "ior": 1.5, "thickness": 0.5, "sigma_t": 0.8, "albedo": 0},
+        {"type": "dielectric", "roughness": 0.3},
+        {"type": "medium", "ior": 1.8, "thickness": 0.5, "sigma_t": 0},
+        {"type": "dielectric", "roughness": 0}]})"));
+    EXPECT_EQ(c.method, Method::Bdpt);
+    EXPECT_GT(c.bdpt_over_uni, 2.0);
+    EXPECT_EQ(c.diag.disagreements, 0u);
 }
 
 TEST(MethodChoice, PicksUniWhereItIsClearlyMoreEfficient) {
@@ -68,34 +76,34 @@ double relative_variance(const Stack& st, Method m, std::uint64_t n, const Vec3&
     return e.stderr_[0] * e.stderr_[0] * double(n) / (e.mean[0] * e.mean[0]);
 }
 
-// The pilot's premise, without timing: at that grazing pair uni's relative
-// variance per sample is orders of magnitude above bdpt's (heavy tails), more
-// than any cost ratio between them (bdpt costs 3x-17x a uni sample).
-TEST(MethodChoice, GlossyBaseVarianceGapExceedsAnyCostRatio) {
+// At that grazing pair uni's relative variance per sample was 8.6, 100x
+// bdpt's, before the light subpath; now it is of bdpt's order (0.10 against
+// 0.08), and with a cheaper sample uni is the choice.
+TEST(MethodChoice, GlossyBaseIsNotHeavyTailedForUni) {
     const Stack st = from_json(kGlossyBase);
     const Vec3 wi = direction_from_degrees(60, 0), wo = direction_from_degrees(20, 180);
     const double uni = relative_variance(st, Method::Uni, 1 << 18, wi, wo);
-    EXPECT_GT(uni, 50.0 * relative_variance(st, Method::Bdpt, 1 << 14, wi, wo));
+    EXPECT_LT(uni, 4.0 * relative_variance(st, Method::Bdpt, 1 << 14, wi, wo));
+    const MethodChoice c = choose_method(st);
+    EXPECT_EQ(c.diag.disagreements, 0u);
+    EXPECT_EQ(c.method, Method::Uni);
 }
 
 // Where the second base bounce carries the glossy paths (light at 30
-// degrees), the bounce light alone brings uni to bdpt's order (relative
-// variance per sample 5.4 before it, 280x bdpt's; now ~5x).
+// degrees), uni was already of bdpt's order (relative variance per sample
+// 5.4 before the exit's light reflected off the base, 280x bdpt's).
 TEST(MethodChoice, GlossyBaseTwoBouncesAreNotHeavyTailedForUni) {
     const Stack st = from_json(kGlossyBase);
     const Vec3 wi = direction_from_degrees(30, 0), wo = direction_from_degrees(50, 180);
     const double uni = relative_variance(st, Method::Uni, 1 << 18, wi, wo);
-    EXPECT_LT(uni, 20.0 * relative_variance(st, Method::Bdpt, 1 << 14, wi, wo));
+    EXPECT_LT(uni, 10.0 * relative_variance(st, Method::Bdpt, 1 << 14, wi, wo));
 }
 
 // Glossy interfaces on both sides of a clear slab, lit through one and seen
-// through the other: before the bounce light, uni's paths reflected inside
-// evaluated the far interface's narrow lobe at the walk's arrival, and its
-// short pilots came out 3.6% low, 11 sigma from bdpt's (heavy tails). uni is
-// no longer heavy-tailed on this sheet, but the sheet is near-specular and
-// gets bdpt by rule: the same sheet under a matched top (grid class
-// matched0.3|clear|glossy0.02|absorb|glossy0.02) still has uni 5% low in
-// reflection (z 6.6), and no pilot would see it (NearSpecularStacksGetBdpt).
+// through the other: before the exit's light reflected off the far
+// interface, uni's paths reflected inside evaluated its narrow lobe at the
+// walk's arrival, and its short pilots came out 3.6% low, 11 sigma from
+// bdpt's (heavy tails).
 TEST(MethodChoice, GlossySheetIsNotHeavyTailedForUni) {
     const Stack st = from_json(R"({"layers": [
         {"type": "dielectric", "roughness": 0.02},
@@ -104,15 +112,12 @@ TEST(MethodChoice, GlossySheetIsNotHeavyTailedForUni) {
     const Vec3 wi = direction_from_degrees(60, 0), wo = direction_from_degrees(20, 180);
     EXPECT_LT(relative_variance(st, Method::Uni, 1 << 18, wi, wo),
               10.0 * relative_variance(st, Method::Bdpt, 1 << 14, wi, wo));
-    const MethodChoice c = choose_method(st);
-    EXPECT_EQ(c.diag.disagreements, 0u);
-    EXPECT_TRUE(c.near_specular);
-    EXPECT_EQ(c.method, Method::Bdpt);
+    EXPECT_EQ(choose_method(st).diag.disagreements, 0u);
 }
 
 // A glossy interlayer crossed twice around a smooth mirror: uni samples the
-// exit's light through it at both crossings (the second deep light), and is
-// no longer heavy-tailed there (relative variance ~6000 per sample before).
+// exit's light through it at both crossings (its light subpath), and is no
+// longer heavy-tailed there (relative variance ~6000 per sample before).
 TEST(MethodChoice, GlossyInterlayerAroundAMirrorIsNotHeavyTailedForUni) {
     const Stack st = from_json(R"({"top": {"ior": 1.5}, "layers": [
         {"type": "dielectric", "roughness": 0.3},
@@ -128,9 +133,9 @@ TEST(MethodChoice, GlossyInterlayerAroundAMirrorIsNotHeavyTailedForUni) {
 
 // The car paint (a glossy coat over a rough inner interface) once gave uni a
 // relative variance of ~10^4 per sample; uni's exit light sampled through
-// the inner interface (docs/unidirectional.md, "The deep light") brings it to
-// bdpt's order, and uni, 6x cheaper per sample, is the choice.
-TEST(MethodChoice, CarPaintIsUniSinceTheDeepLight) {
+// the inner interface (docs/unidirectional.md, "The light subpath") brings it
+// to bdpt's order, and uni, 6x cheaper per sample, is the choice.
+TEST(MethodChoice, CarPaintIsUniSinceTheLightSubpath) {
     const Stack st = example("car-paint.json");
     const Vec3 wi = direction_from_degrees(30, 0), wo = direction_from_degrees(50, 180);
     const double uni = relative_variance(st, Method::Uni, 1 << 18, wi, wo);
@@ -139,53 +144,47 @@ TEST(MethodChoice, CarPaintIsUniSinceTheDeepLight) {
     EXPECT_EQ(choose_method(st).method, Method::Uni);
 }
 
-// Near-specular stacks (every vertex where light can scatter a glossy
-// interface) get bdpt whatever the pilots say: there off-specular light comes
-// from paths of many glossy events, any one of which may take the whole
-// deviation, and uni samples only the last few from the exit's side. Its
-// deficit hides in samples too rare for a pilot. Measured with 2^21-2^22
-// samples per estimate (red channel, bdpt's standard error 0.02-0.2%):
-//  - smooth|clear|glossy0.02|clear|mirror, 60 -> 20: uni 4.1% low, no closer
-//    at 2^22 samples than at 2^20 (its standard error stays 0.6%);
-//  - smooth|clear|glossy0.02|absorb|mirror, 60 -> 20: uni 1.1% low (22 sigma);
-//  - glossy0.02|absorb|glossy0.02|clear|matched0.3, 140 -> 25: 4.8% low.
-// The rule is structural; this checks it against the grid's own description
-// of every class (tests/crosscheck/stack_grid.h), not the library's.
-TEST(MethodChoice, NearSpecularStacksGetBdpt) {
+// Near-specular stacks (every vertex where light can scatter is a glossy
+// interface) where uni came out several percent low, far beyond its error,
+// before its light subpath followed the exit's light through every interface
+// event (docs/unidirectional.md, "The light subpath"): off the specular
+// direction one of many glossy events takes the deviation, and uni sampled
+// only the last two or three from the exit's side. At the pairs where each
+// failed in the full grid, uni (2^18 samples) and bdpt (2^16) now agree to
+// 4 sigma; before, uni was 4.1%, 4.8% and 5% low (40, 70 and 7 of these
+// sigmas) and its pilots disagreed with bdpt's on the first.
+TEST(MethodChoice, NearSpecularStacksAgree) {
     namespace grid = test::grid;
-    using grid::Iface;
-    using grid::Slab;
-    int near = 0;
-    for (const grid::StackClass& sc : grid::full_grid()) {
-        bool expected = sc.interfaces.size() >= 2;
-        bool glossy = false;
-        for (Iface f : sc.interfaces) {
-            if (f == Iface::Rough || f == Iface::RoughConductor || f == Iface::Diffuse) expected = false;
-            glossy = glossy || f == Iface::Glossy;
-        }
-        for (Slab k : sc.slabs)
-            if (k == Slab::Scattering || k == Slab::Chromatic) expected = false;
-        expected = expected && glossy;
-        EXPECT_EQ(near_specular(Stack(sc.desc())), expected) << sc.name();
-        near += expected;
+    struct Case {
+        const char* name;
+        Vec3 wi, wo;
+    };
+    const Case cases[] = {
+        {"smooth|clear|glossy0.02|clear|mirror", direction_from_degrees(60, 0), direction_from_degrees(20, 180)},
+        {"glossy0.02|absorb|glossy0.02|clear|matched0.3", direction_from_degrees(140, 200),
+         direction_from_degrees(25, 0)},
+        {"matched0.3|clear|glossy0.02|absorb|glossy0.02", direction_from_degrees(20, 0),
+         direction_from_degrees(45, 160)},
+        {"matched0.3|clear|glossy0.02|absorb|glossy0.02", direction_from_degrees(45, 160),
+         direction_from_degrees(20, 0)},
+    };
+    const auto all = grid::full_grid();
+    for (const Case& k : cases) {
+        const auto it = std::find_if(all.begin(), all.end(), [&](const auto& c) { return c.name() == k.name; });
+        ASSERT_NE(it, all.end()) << k.name;
+        const Stack st(it->desc());
+        RunOptions o = test::fixed_run(1 << 18, 41);
+        const Estimate uni = estimate_eval(st, k.wi, k.wo, o);
+        o = test::fixed_run(1 << 16, 42);
+        o.method = Method::Bdpt;
+        const Estimate bdpt = estimate_eval(st, k.wi, k.wo, o);
+        EXPECT_TRUE(test::agree(uni, bdpt)) << k.name << " uni against bdpt, wi.z " << k.wi.z << " wo.z " << k.wo.z;
     }
-    EXPECT_GT(near, 100);  // the rule is not vacuous: 2184 classes, 130 of them near-specular
-    // The glossy base under a smooth coat (the pilots pick bdpt too), and a
-    // glossy coat over a rough base (not near-specular: the pilots decide).
-    EXPECT_TRUE(near_specular(from_json(kGlossyBase)));
-    EXPECT_FALSE(near_specular(example("car-paint.json")));
-    EXPECT_FALSE(near_specular(example("coated-gold.json")));
-    // One glossy interface alone: nothing to chain, and both estimators are exact.
-    EXPECT_FALSE(near_specular(from_json(R"({"layers": [{"type": "dielectric", "roughness": 0.02}]})")));
-    for (const char* name : {"smooth|clear|glossy0.02|clear|mirror", "glossy0.02|absorb|glossy0.02|clear|matched0.3",
-                             "smooth|clear|glossy0.02|absorb|mirror"}) {
-        const auto all = grid::full_grid();
-        const auto it = std::find_if(all.begin(), all.end(), [&](const auto& c) { return c.name() == name; });
-        ASSERT_NE(it, all.end()) << name;
-        const MethodChoice c = choose_method(Stack(it->desc()));
-        EXPECT_TRUE(c.near_specular) << name;
-        EXPECT_EQ(c.method, Method::Bdpt) << name;
-    }
+    EXPECT_EQ(choose_method(Stack(std::find_if(all.begin(), all.end(), [](const auto& c) {
+                                      return c.name() == "smooth|clear|glossy0.02|clear|mirror";
+                                  })->desc()))
+                  .diag.disagreements,
+              0u);
 }
 
 // Light from below is another estimate for uni (another exit, another X),
@@ -193,10 +192,11 @@ TEST(MethodChoice, NearSpecularStacksGetBdpt) {
 // (a glossy top, a rough interface between indices 1.5 and 1.8, a dense
 // exterior below) from below, uni's walk from the top must pick the rough
 // interface's weak reflection (Fresnel ~0.4%) before the light trapped by
-// total internal reflection under the top reaches it: relative variance per
-// sample ~3600, against bdpt's ~0.6. Lit from above only, the pilots saw
-// none of it and picked uni.
-TEST(MethodChoice, PilotsLitFromBelowCatchUnisHeavyTails) {
+// total internal reflection under the top reaches it. Its relative variance
+// per sample was ~3600 against bdpt's ~0.6 (the pilots lit from below saw
+// it and picked bdpt); the light subpath, which follows the trapped light
+// from the exit's side through both interfaces, brings it to ~0.8.
+TEST(MethodChoice, TrappedLightFromBelowIsNotHeavyTailedForUni) {
     const Stack st = from_json(R"({"top": {"ior": 1.0}, "bottom": {"ior": 1.8}, "layers": [
         {"type": "dielectric", "roughness": 0.02},
         {"type": "medium", "ior": 1.5, "thickness": 0.5, "sigma_t": 0},
@@ -204,11 +204,9 @@ TEST(MethodChoice, PilotsLitFromBelowCatchUnisHeavyTails) {
         {"type": "medium", "ior": 1.8, "thickness": 0.5, "sigma_t": 0},
         {"type": "dielectric", "roughness": 0.3}]})");
     const Vec3 wi = direction_from_degrees(140, 200), wo = direction_from_degrees(30, 0);
-    EXPECT_GT(relative_variance(st, Method::Uni, 1 << 18, wi, wo),
-              100.0 * relative_variance(st, Method::Bdpt, 1 << 14, wi, wo));
-    const MethodChoice c = choose_method(st);
-    EXPECT_FALSE(c.near_specular);
-    EXPECT_EQ(c.method, Method::Bdpt);
+    EXPECT_LT(relative_variance(st, Method::Uni, 1 << 18, wi, wo),
+              4.0 * relative_variance(st, Method::Bdpt, 1 << 14, wi, wo));
+    EXPECT_EQ(choose_method(st).diag.disagreements, 0u);
 }
 
 TEST(MethodChoice, ZeroValuedStacksKeepUni) {

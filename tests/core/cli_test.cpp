@@ -2,6 +2,7 @@
 // `strata albedo --json` print exactly one JSON object with the documented
 // keys, and their numbers are the library's (same seed, same samples).
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <set>
@@ -152,9 +153,9 @@ TEST(Cli, PurelySpecularMaterialsSayWhyFIsZero) {
 }
 
 // A near-specular material (a glossy interlayer between a smooth coat and a
-// mirror): auto gives bdpt, and an explicit uni, which comes out a few
-// percent low there, is run as asked but with a warning on stderr.
-TEST(Cli, ExplicitUniOnANearSpecularMaterialWarns) {
+// mirror, where uni once came out 4% low): every method answers, without a
+// warning, and uni and bdpt agree within their errors.
+TEST(Cli, UniAndBdptAgreeOnANearSpecularMaterial) {
     const std::string file = ::testing::TempDir() + "strata-near-specular.json";
     {
         std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(file.c_str(), "w"), std::fclose);
@@ -166,16 +167,19 @@ TEST(Cli, ExplicitUniOnANearSpecularMaterialWarns) {
             {"type": "conductor", "eta": [0.2, 0.92, 1.1], "k": [3.9, 2.45, 2.14]}]})",
                    f.get());
     }
-    const std::string eval = "eval '" + file + "' --wi 60 --wo 20,180 --samples 256 --json";
-    const Output chosen = capture(eval);
-    ASSERT_EQ(chosen.status, 0) << chosen.out;
-    EXPECT_EQ(single_object(chosen.out)["method"], "bdpt");
-    const Output uni = capture(eval + " --method uni 2>&1 >/dev/null");  // stderr only
-    EXPECT_EQ(uni.status, 0);
-    EXPECT_NE(uni.out.find("warning: --method uni on a near-specular material"), std::string::npos) << uni.out;
-    const Output bdpt = capture(eval + " --method bdpt 2>&1 >/dev/null");
-    EXPECT_EQ(bdpt.out.find("near-specular"), std::string::npos) << bdpt.out;
-    const Output plastic = capture("eval '" + example("plastic.json") + "' --wi 10 --wo 20 --samples 64 --method uni 2>&1 >/dev/null");
-    EXPECT_EQ(plastic.out.find("warning"), std::string::npos) << plastic.out;
+    const std::string eval = "eval '" + file + "' --wi 60 --wo 20,180 --samples 65536 --seed 5 --json";
+    nlohmann::json values[2];
+    int i = 0;
+    for (const char* method : {"uni", "bdpt"}) {
+        const Output out = capture(eval + " --method " + method + " 2>&1");
+        ASSERT_EQ(out.status, 0) << out.out;
+        EXPECT_EQ(out.out.find("warning"), std::string::npos) << out.out;
+        values[i++] = single_object(out.out);
+    }
+    for (std::size_t c = 0; c < 3; ++c) {
+        const double u = values[0]["value"][c], su = values[0]["stderr"][c];
+        const double b = values[1]["value"][c], sb = values[1]["stderr"][c];
+        EXPECT_LT(std::abs(u - b), 4.0 * std::hypot(su, sb) + 1e-12 * b) << "channel " << c;
+    }
     std::remove(file.c_str());
 }
