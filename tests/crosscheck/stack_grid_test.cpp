@@ -28,7 +28,8 @@
 //
 // Environment: STRATA_GRID=full selects the full grid (scripts/crosscheck);
 // STRATA_TEST_SCALE multiplies every sample count, and below 1 (the sanitizer
-// stage) runs only kSmokeClasses; STRATA_GRID_CSV=file appends one
+// stage) runs only kSmokeClasses; STRATA_GRID_PRECISION sets the
+// estimators' relative error per cone; STRATA_GRID_CSV=file appends one
 // tab-separated line per (cone, estimator): values, errors, counts, z, verdict.
 #include <algorithm>
 #include <array>
@@ -100,7 +101,15 @@ bool full_grid_requested() {
     return g && std::string(g) == "full";
 }
 std::vector<grid::StackClass> classes() { return full_grid_requested() ? grid::full_grid() : grid::reduced_grid(); }
-double estimator_rel() { return full_grid_requested() ? 0.015 : 0.02; }
+// STRATA_GRID_PRECISION overrides the estimators' relative error per cone
+// (0.005-0.1), e.g. 0.02 for the whole grid in about half the time.
+double estimator_rel() {
+    if (const char* p = std::getenv("STRATA_GRID_PRECISION")) {
+        const double rel = std::atof(p);
+        if (rel >= 0.005 && rel <= 0.1) return rel;
+    }
+    return full_grid_requested() ? 0.015 : 0.02;
+}
 
 /// FNV-1a of "class/run": every run's seed follows its class and its own name
 /// (light, cone, estimator, pilot or main), not its place in the grid or in the
@@ -451,8 +460,15 @@ TEST_P(StackGrid, EstimatorsAgreeWithAnalogWalk) {
 
     // Reciprocity of uni and bdpt at point values; in transmission f(wi, wo) / eta(wo)^2 = f(wo, wi) / eta(wi)^2
     // (tests/core/reciprocity_test.cpp derives it). Heavy-tailed estimators get the cones' precision rounds.
+    // In transmission also a pair far off the straight-through direction (the
+    // same azimuth on both sides): light trapped between two glossy interfaces
+    // once made uni 23x low there from one side only, and the near-straight
+    // pair did not show it (docs/unidirectional.md, "The light subpath").
     std::vector<std::pair<Vec3, Vec3>> pairs = {{direction_from_degrees(20, 0), direction_from_degrees(45, 160)}};
-    if (stack.transmissive()) pairs.push_back({direction_from_degrees(25, 0), direction_from_degrees(140, 200)});
+    if (stack.transmissive()) {
+        pairs.push_back({direction_from_degrees(25, 0), direction_from_degrees(140, 200)});
+        pairs.push_back({direction_from_degrees(25, 0), direction_from_degrees(140, 0)});
+    }
     for (const Estimator* est : {&estimators().front(), &estimators().back()}) {
         const Estimator& e = *est;
         const std::string who = e.name + " (reciprocity)";
