@@ -97,29 +97,33 @@ LayeredBSDF::Local LayeredBSDF::local(const Vec3& w) const noexcept {
     return {*u, false, true};
 }
 
-Spectrum LayeredBSDF::eval(const Vec3& wi, const Vec3& wo, Rng& rng) const noexcept {
+Spectrum LayeredBSDF::eval(const Vec3& wi, const Vec3& wo, Rng& rng, TransportMode mode) const noexcept {
+    // The adjoint BSDF is f with its arguments exchanged: light from wo, seen along wi.
+    if (mode == TransportMode::Importance) return eval(wo, wi, rng, TransportMode::Radiance);
     const Local o = local(wo);
     const auto i = unit_direction(wi);
     if (!o.ok || !i) return Spectrum(0.0);
     return eval_sample(options_.method, stack_, mirrored(*i, o.flip), o.w, rng, options_.walk);
 }
 
-std::optional<BSDFSample> LayeredBSDF::sample(const Vec3& wo, Rng& rng) const noexcept {
-    // A radiance-mode walk entering along -wo samples wi: its throughput is
-    // an unbiased estimate of f |cos wi| / p for the direction it leaves along.
+std::optional<BSDFSample> LayeredBSDF::sample(const Vec3& wo, Rng& rng, TransportMode mode) const noexcept {
+    // A walk entering along -wo samples wi: its throughput is an unbiased
+    // estimate of f |cos wi| / p (of the adjoint f in Importance mode) for the
+    // direction it leaves along.
     const Local o = local(wo);
     if (!o.ok) return std::nullopt;
-    const auto s = scatter_walk(stack_, o.w, TransportMode::Radiance, rng, options_.walk);
+    const auto s = scatter_walk(stack_, o.w, mode, rng, options_.walk);
     if (!s) return std::nullopt;
     return to_bsdf_sample(o.w, *s, o.flip);
 }
 
-std::optional<BSDFSample> LayeredBSDF::sample(const Vec3& wo, double uc, double u1, double u2) const noexcept {
+std::optional<BSDFSample> LayeredBSDF::sample(const Vec3& wo, double uc, double u1, double u2,
+                                              TransportMode mode) const noexcept {
     const Local o = local(wo);
     if (!o.ok) return std::nullopt;
     const EntranceSample entrance{unit_interval(uc), unit_interval(u1), unit_interval(u2)};
     Rng rng(hash_doubles({o.w.x, o.w.y, o.w.z}), hash_doubles({entrance.uc, entrance.u1, entrance.u2}));
-    const auto s = scatter_walk(stack_, o.w, TransportMode::Radiance, rng, options_.walk, nullptr, &entrance);
+    const auto s = scatter_walk(stack_, o.w, mode, rng, options_.walk, nullptr, &entrance);
     if (!s) return std::nullopt;
     return to_bsdf_sample(o.w, *s, o.flip);
 }
@@ -141,7 +145,7 @@ BSDFSample LayeredBSDF::to_bsdf_sample(const Vec3& wo, const ScatteredDirection&
     return b;
 }
 
-double LayeredBSDF::pdf(const Vec3& wo, const Vec3& wi) const noexcept {
+double LayeredBSDF::pdf(const Vec3& wo, const Vec3& wi, TransportMode) const noexcept {
     const Local o = local(wo);
     const auto i = unit_direction(wi);
     if (!o.ok || !i) return 0.0;

@@ -2,8 +2,11 @@
 //
 // Conventions (pbrt's): wo points toward the viewer, wi toward the light,
 // both away from the surface, in the stack's local frame (+z up). eval
-// returns f (no cosine, delta lobes excluded). sample() is radiance-mode
-// BSDF sampling: given wo, it returns wi with weight = f |cos wi| / p.
+// returns f (no cosine, delta lobes excluded). sample() is BSDF sampling:
+// given wo, it returns wi with weight = f |cos wi| / p. In Importance mode
+// (a path traced from the light: wo is where it came from, the sampled wi
+// where it goes) the calls answer for the adjoint BSDF, f*(wi, wo) =
+// f(wo, wi) (docs/sampling.md, "Transport modes").
 #pragma once
 
 #include <optional>
@@ -78,21 +81,26 @@ public:
     /// rough (regularized), same options. Builds a new BSDF, pdf fit included.
     LayeredBSDF regularized(double alpha) const { return LayeredBSDF(Stack(strata::regularized(stack_.desc(), alpha)), options_); }
 
-    /// One unbiased sample of f(wi, wo).
-    Spectrum eval(const Vec3& wi, const Vec3& wo, Rng& rng) const noexcept;
-    /// Sample wi given wo (radiance mode).
-    std::optional<BSDFSample> sample(const Vec3& wo, Rng& rng) const noexcept;
+    /// One unbiased sample of f(wi, wo) (Importance: of the adjoint, f(wo, wi)).
+    Spectrum eval(const Vec3& wi, const Vec3& wo, Rng& rng,
+                  TransportMode mode = TransportMode::Radiance) const noexcept;
+    /// Sample wi given wo; the weight is f |cos wi| / p in `mode`.
+    std::optional<BSDFSample> sample(const Vec3& wo, Rng& rng,
+                                     TransportMode mode = TransportMode::Radiance) const noexcept;
     /// The same from a renderer's own sample values (pbrt's Sample_f(wo, uc,
     /// u)): uc chooses the entrance's lobe and (u1, u2) its direction, so a
     /// stratified or QMC sampler stratifies the first event; the walk's
     /// further random numbers come from a stream seeded by hashes of wo and
     /// of (uc, u1, u2). A function of its arguments: equal inputs give
     /// bit-identical results. Values are clamped into [0, 1).
-    std::optional<BSDFSample> sample(const Vec3& wo, double uc, double u1, double u2) const noexcept;
+    std::optional<BSDFSample> sample(const Vec3& wo, double uc, double u1, double u2,
+                                     TransportMode mode = TransportMode::Radiance) const noexcept;
     /// A deterministic density over wi, close to what sample() draws, for MIS.
     /// It integrates to 1 - delta_probability(wo) over the sphere (delta
-    /// samples carry no density; see docs/sampling.md).
-    double pdf(const Vec3& wo, const Vec3& wi) const noexcept;
+    /// samples carry no density; see docs/sampling.md). The same in both
+    /// modes: the walks differ only in their weights (and, through Russian
+    /// roulette, which reads them, slightly in where they end).
+    double pdf(const Vec3& wo, const Vec3& wi, TransportMode mode = TransportMode::Radiance) const noexcept;
     /// Share of sample() results for wo that are delta (fully specular).
     double delta_probability(const Vec3& wo) const noexcept;
     /// Directional albedo seen from wo (a denoiser's albedo AOV, pbrt's rho):

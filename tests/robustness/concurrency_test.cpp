@@ -52,6 +52,10 @@ std::vector<double> work(const Stack& stack, const LayeredBSDF& bsdf, std::uint6
         const auto both = bsdf.eval_and_sample(wi, wo, rng);
         out.push_back(both.f[0]);
         if (both.sample) out.push_back(both.sample->wi.y);
+        // Importance mode (light tracing).
+        out.push_back(bsdf.eval(wi, wo, rng, TransportMode::Importance)[1]);
+        if (const auto s = bsdf.sample(wo, rng, TransportMode::Importance)) out.push_back(s->weight[2]);
+        if (const auto s = bsdf.sample(wo, uc, u1, u2, TransportMode::Importance)) out.push_back(s->weight[0]);
     }
     return out;
 }

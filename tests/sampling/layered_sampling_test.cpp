@@ -40,25 +40,30 @@ BSDFOptions quick_options() {
 // uc in 8 strata, (u1, u2) on a 192 x 192 grid, each jittered; sample i of
 // the 8 * 192^2 = 294912.
 constexpr int kLobeStrata = 8, kGrid = 192, kStratifiedCount = kLobeStrata * kGrid * kGrid;
-std::optional<BSDFSample> stratified_sample(const LayeredBSDF& bsdf, const Vec3& wo, int i, Rng& jitter) {
+std::optional<BSDFSample> stratified_sample(const LayeredBSDF& bsdf, const Vec3& wo, int i, Rng& jitter,
+                                            TransportMode mode = TransportMode::Radiance) {
     const double uc = (i % kLobeStrata + jitter.next()) / kLobeStrata;
     const double u1 = ((i / kLobeStrata) % kGrid + jitter.next()) / kGrid;
     const double u2 = (i / (kLobeStrata * kGrid) + jitter.next()) / kGrid;
-    return bsdf.sample(wo, uc, u1, u2);
+    return bsdf.sample(wo, uc, u1, u2, mode);
 }
 
 // E[weight 1{wi in B}] from sample() must equal the integral over B of
 // f |cos wi| estimated by eval at uniform directions in B. With `stratified`,
 // from sample(wo, uc, u1, u2) over the stratified design (the histogram's
-// iid standard errors then overestimate, which keeps the test valid).
-void weighted_histogram_check(const Stack& stack, const Vec3& wo, bool stratified = false) {
+// iid standard errors then overestimate, which keeps the test valid). In
+// Importance mode the sampler is a walk in that mode from wo and eval the
+// unidirectional estimate of f(wo, wi) from the other side: two estimators of
+// the adjoint BSDF that share no walk.
+void weighted_histogram_check(const Stack& stack, const Vec3& wo, bool stratified = false,
+                              TransportMode mode = TransportMode::Radiance) {
     const LayeredBSDF bsdf(stack, quick_options());
     const SphereGrid grid(6, 8);
     WeightedHistogram h(grid);
     Rng rng(11, 2);
     for (int i = 0; i < (stratified ? kStratifiedCount : 300000); ++i) {
         h.count_sample();
-        const auto s = stratified ? stratified_sample(bsdf, wo, i, rng) : bsdf.sample(wo, rng);
+        const auto s = stratified ? stratified_sample(bsdf, wo, i, rng, mode) : bsdf.sample(wo, rng, mode);
         if (s && !s->delta) h.add(s->wi, s->weight);
     }
     Rng erng(13, 4);
@@ -67,7 +72,7 @@ void weighted_histogram_check(const Stack& stack, const Vec3& wo, bool stratifie
         const double omega = grid.solid_angle(b);
         for (int k = 0; k < 3000; ++k) {
             const Vec3 wi = grid.uniform_in_bin(b, erng.next(), erng.next());
-            acc.add(bsdf.eval(wi, wo, erng) * (std::abs(wi.z) * omega));
+            acc.add(bsdf.eval(wi, wo, erng, mode) * (std::abs(wi.z) * omega));
         }
         EXPECT_TRUE(agree(Measured(h.mean(b), h.standard_error(b)), acc.measured()))
             << stack.name() << " bin " << b << " (centre z = " << grid.centre(b).z << ")";
@@ -81,6 +86,45 @@ TEST(WeightedHistogram, TranslucentSheetBothSides) {
     weighted_histogram_check(example("translucent-sheet"), direction_from_degrees(135, 90));
 }
 TEST(WeightedHistogram, CoatedGold) { weighted_histogram_check(example("coated-gold"), direction_from_degrees(20, 0)); }
+// Importance mode, where it differs from radiance: transmission between
+// exteriors of different index (f and its adjoint differ by (eta_i/eta_o)^2).
+TEST(WeightedHistogram, ImportanceModeSamplesTheAdjoint) {
+    const Stack into_glass(parse_material_text(R"({"bottom": {"ior": 1.5}, "layers": [
+        {"type": "dielectric", "roughness": 0.3},
+        {"type": "medium", "ior": 1.3, "thickness": 0.5, "sigma_t": 1, "albedo": 0.9, "g": 0.3},
+        {"type": "dielectric", "roughness": 0.2}]})"));
+    for (const Vec3& wo : {direction_from_degrees(30, 0), direction_from_degrees(140, 90)})
+        weighted_histogram_check(into_glass, wo, false, TransportMode::Importance);
+    weighted_histogram_check(into_glass, direction_from_degrees(30, 0), true, TransportMode::Importance);
+    weighted_histogram_check(example("translucent-sheet"), direction_from_degrees(135, 90), false,
+                             TransportMode::Importance);
+}
+
+// The two modes are different answers there. Seen from air above glass, the
+// mean transmitted weight in Importance mode is the energy that goes into
+// the glass, integral of f(wo, wi) |cos wi|; in Radiance mode it is the
+// integral of f(wi, wo) |cos wi|, and reciprocity in transmission,
+// f(wi, wo) / eta(wo)^2 = f(wo, wi) / eta(wi)^2, makes it exactly 1 / 1.5^2
+// of the other (tests/core/reciprocity_test.cpp derives the relation).
+TEST(WeightedHistogram, ImportanceAndRadianceDifferByTheIndexRatioSquared) {
+    const Stack into_glass(parse_material_text(R"({"bottom": {"ior": 1.5}, "layers": [
+        {"type": "dielectric", "roughness": 0.3},
+        {"type": "medium", "ior": 1.3, "thickness": 0.5, "sigma_t": 0},
+        {"type": "dielectric", "roughness": 0.2}]})"));
+    const LayeredBSDF bsdf(into_glass, quick_options());
+    const Vec3 wo = direction_from_degrees(20, 0);
+    Accumulator rad, imp;
+    Rng rng(3, 4);
+    for (int i = 0; i < 200000; ++i) {
+        const auto r = bsdf.sample(wo, rng, TransportMode::Radiance);
+        rad.add(r && !r->reflection ? r->weight * 2.25 : Spectrum(0.0));
+        const auto m = bsdf.sample(wo, rng, TransportMode::Importance);
+        imp.add(m && !m->reflection ? m->weight : Spectrum(0.0));
+    }
+    EXPECT_TRUE(agree(rad.measured(), imp.measured()));
+    EXPECT_GT(imp.mean()[0], 0.5);  // most of the light goes in
+}
+
 TEST(WeightedHistogram, StratifiedRendererSamples) {
     weighted_histogram_check(example("rough-plastic"), direction_from_degrees(40, 0), true);
     weighted_histogram_check(example("translucent-sheet"), direction_from_degrees(135, 90), true);
