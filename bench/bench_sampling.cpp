@@ -2,6 +2,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <unordered_map>
 
 #include <benchmark/benchmark.h>
 
@@ -48,8 +49,30 @@ void BM_FitPdfModel(benchmark::State& state, const char* name) {
     for (auto _ : state) benchmark::DoNotOptimize(strata::PdfModel(st));
 }
 
+// Construction for a renderer (issue 12), first time: the stack and the pdf
+// fit, which is nearly all of it.
+void BM_ConstructBSDF(benchmark::State& state, const char* name) {
+    const strata::StackDesc desc =
+        strata::load_material(std::string(STRATA_SOURCE_DIR) + "/examples/materials/" + name + ".json");
+    for (auto _ : state) benchmark::DoNotOptimize(strata::LayeredBSDF(strata::Stack(desc)));
+}
+// Cached: a renderer's lookup of a material it has built, by StackDesc's hash and ==.
+void BM_CachedBSDF(benchmark::State& state, const char* name) {
+    const strata::StackDesc desc =
+        strata::load_material(std::string(STRATA_SOURCE_DIR) + "/examples/materials/" + name + ".json");
+    std::unordered_map<strata::StackDesc, std::unique_ptr<strata::LayeredBSDF>> cache;
+    cache.emplace(desc, std::make_unique<strata::LayeredBSDF>(strata::Stack(desc)));
+    for (auto _ : state) benchmark::DoNotOptimize(cache.find(desc)->second.get());
+}
+
 }  // namespace
 
+BENCHMARK_CAPTURE(BM_ConstructBSDF, plastic, "plastic")->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_ConstructBSDF, rough_plastic, "rough-plastic")->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_ConstructBSDF, coated_gold, "coated-gold")->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_ConstructBSDF, car_paint, "car-paint")->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_ConstructBSDF, translucent_sheet, "translucent-sheet")->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_CachedBSDF, car_paint, "car-paint");
 BENCHMARK_CAPTURE(BM_Sample, rough_plastic, "rough-plastic");
 BENCHMARK_CAPTURE(BM_Sample, car_paint, "car-paint");
 BENCHMARK_CAPTURE(BM_SampleFromValues, rough_plastic, "rough-plastic");

@@ -87,55 +87,57 @@ BSDFFlags stack_flags(const Stack& stack) {
 LayeredBSDF::LayeredBSDF(Stack stack, BSDFOptions options)
     : stack_(std::move(stack)), options_(options), model_(stack_, options_.pdf), flags_(stack_flags(stack_)) {}
 
-LayeredBSDF::Local LayeredBSDF::local(const Vec3& w) const noexcept {
+BSDFFlags LocalBSDF::flags() const { return &stack_ == &material_.stack() ? material_.flags() : stack_flags(stack_); }
+
+LocalBSDF::Local LocalBSDF::local(const Vec3& w) const noexcept {
     const auto u = unit_direction(w);
     if (!u) return {};
     if (u->z < 0 && !stack_.transmissive()) {
-        if (!options_.two_sided) return {};
+        if (!material_.options().two_sided) return {};
         return {mirrored(*u, true), true, true};
     }
     return {*u, false, true};
 }
 
-Spectrum LayeredBSDF::eval(const Vec3& wi, const Vec3& wo, Rng& rng, TransportMode mode) const noexcept {
+Spectrum LocalBSDF::eval(const Vec3& wi, const Vec3& wo, Rng& rng, TransportMode mode) const noexcept {
     // The adjoint BSDF is f with its arguments exchanged: light from wo, seen along wi.
     if (mode == TransportMode::Importance) return eval(wo, wi, rng, TransportMode::Radiance);
     const Local o = local(wo);
     const auto i = unit_direction(wi);
     if (!o.ok || !i) return Spectrum(0.0);
-    return eval_sample(options_.method, stack_, mirrored(*i, o.flip), o.w, rng, options_.walk);
+    return eval_sample(material_.options().method, stack_, mirrored(*i, o.flip), o.w, rng, material_.options().walk);
 }
 
-std::optional<BSDFSample> LayeredBSDF::sample(const Vec3& wo, Rng& rng, TransportMode mode) const noexcept {
+std::optional<BSDFSample> LocalBSDF::sample(const Vec3& wo, Rng& rng, TransportMode mode) const noexcept {
     // A walk entering along -wo samples wi: its throughput is an unbiased
     // estimate of f |cos wi| / p (of the adjoint f in Importance mode) for the
     // direction it leaves along.
     const Local o = local(wo);
     if (!o.ok) return std::nullopt;
-    const auto s = scatter_walk(stack_, o.w, mode, rng, options_.walk);
+    const auto s = scatter_walk(stack_, o.w, mode, rng, material_.options().walk);
     if (!s) return std::nullopt;
     return to_bsdf_sample(o.w, *s, o.flip);
 }
 
-std::optional<BSDFSample> LayeredBSDF::sample(const Vec3& wo, double uc, double u1, double u2,
+std::optional<BSDFSample> LocalBSDF::sample(const Vec3& wo, double uc, double u1, double u2,
                                               TransportMode mode) const noexcept {
     const Local o = local(wo);
     if (!o.ok) return std::nullopt;
     const EntranceSample entrance{unit_interval(uc), unit_interval(u1), unit_interval(u2)};
     Rng rng(hash_doubles({o.w.x, o.w.y, o.w.z}), hash_doubles({entrance.uc, entrance.u1, entrance.u2}));
-    const auto s = scatter_walk(stack_, o.w, mode, rng, options_.walk, nullptr, &entrance);
+    const auto s = scatter_walk(stack_, o.w, mode, rng, material_.options().walk, nullptr, &entrance);
     if (!s) return std::nullopt;
     return to_bsdf_sample(o.w, *s, o.flip);
 }
 
 // `wo` in the stack's frame (already mirrored when `flip`).
-BSDFSample LayeredBSDF::to_bsdf_sample(const Vec3& wo, const ScatteredDirection& s, bool flip) const {
+BSDFSample LocalBSDF::to_bsdf_sample(const Vec3& wo, const ScatteredDirection& s, bool flip) const {
     BSDFSample b;
     b.wi = mirrored(s.w, flip);
     b.weight = s.weight;
     b.delta = s.delta;
     b.reflection = s.w.z * wo.z > 0;
-    b.pdf = s.delta ? 0.0 : model_.pdf(wo, s.w);
+    b.pdf = s.delta ? 0.0 : material_.pdf_model().pdf(wo, s.w);
     b.flags = (b.reflection ? BSDFFlags::Reflection : BSDFFlags::Transmission) |
               (s.delta ? BSDFFlags::Specular : s.diffuse ? BSDFFlags::Diffuse : BSDFFlags::Glossy);
     if (!b.reflection) {
@@ -145,29 +147,29 @@ BSDFSample LayeredBSDF::to_bsdf_sample(const Vec3& wo, const ScatteredDirection&
     return b;
 }
 
-double LayeredBSDF::pdf(const Vec3& wo, const Vec3& wi, TransportMode) const noexcept {
+double LocalBSDF::pdf(const Vec3& wo, const Vec3& wi, TransportMode) const noexcept {
     const Local o = local(wo);
     const auto i = unit_direction(wi);
     if (!o.ok || !i) return 0.0;
-    return model_.pdf(o.w, mirrored(*i, o.flip));
+    return material_.pdf_model().pdf(o.w, mirrored(*i, o.flip));
 }
 
-double LayeredBSDF::delta_probability(const Vec3& wo) const noexcept {
+double LocalBSDF::delta_probability(const Vec3& wo) const noexcept {
     const Local o = local(wo);
-    return o.ok ? model_.delta_probability(o.w) : 0.0;
+    return o.ok ? material_.pdf_model().delta_probability(o.w) : 0.0;
 }
 
-PdfModel::Albedo LayeredBSDF::albedo(const Vec3& wo) const noexcept {
+PdfModel::Albedo LocalBSDF::albedo(const Vec3& wo) const noexcept {
     const Local o = local(wo);
-    return o.ok ? model_.albedo(o.w) : PdfModel::Albedo{};
+    return o.ok ? material_.pdf_model().albedo(o.w) : PdfModel::Albedo{};
 }
 
-LayeredBSDF::EvalAndSample LayeredBSDF::eval_and_sample(const Vec3& wi_light, const Vec3& wo,
+LocalBSDF::EvalAndSample LocalBSDF::eval_and_sample(const Vec3& wi_light, const Vec3& wo,
                                                         Rng& rng) const noexcept {
     EvalAndSample r;
     const Local o = local(wo);
     if (!o.ok) return r;
-    if (options_.method != Method::Uni) {  // the bidirectional estimator has no walk to share
+    if (material_.options().method != Method::Uni) {  // the bidirectional estimator has no walk to share
         r.f = eval(wi_light, wo, rng);
         r.sample = sample(wo, rng);
         return r;
@@ -180,7 +182,7 @@ LayeredBSDF::EvalAndSample LayeredBSDF::eval_and_sample(const Vec3& wi_light, co
         return r;
     }
     std::optional<ScatteredDirection> s;
-    r.f = eval_and_scatter(stack_, mirrored(*i, o.flip), o.w, rng, s, options_.walk);
+    r.f = eval_and_scatter(stack_, mirrored(*i, o.flip), o.w, rng, s, material_.options().walk);
     if (s) r.sample = to_bsdf_sample(o.w, *s, o.flip);
     return r;
 }

@@ -17,14 +17,31 @@ MicrofacetDistribution make_distribution(const InterfaceDesc& d) {
 }
 }  // namespace
 
-Stack::Stack(const StackDesc& desc) : desc_(desc) {
+Stack::Stack(const StackDesc& desc) { assign(desc); }
+
+void Stack::assign(const StackDesc& desc) {
+    // Every check before anything changes: a throw leaves the stack as it was.
     const std::size_t n = desc.interfaces.size();
     if (n == 0) throw std::invalid_argument("a stack needs at least one interface");
     if (desc.slabs.size() + 1 != n)
         throw std::invalid_argument("a stack of " + std::to_string(n) + " interfaces needs " +
                                     std::to_string(n - 1) + " slabs");
+    for (std::size_t i = 0; i + 1 < n; ++i)
+        if (desc.interfaces[i].kind != InterfaceDesc::Kind::Dielectric)  // conductors and diffuse are opaque
+            throw std::invalid_argument("interface " + std::to_string(i) + " is opaque but not the last layer");
+    for (std::size_t k = 0; k + 1 < desc.slabs.size(); ++k)
+        if (desc.slabs[k].infinite())
+            throw std::invalid_argument("slab " + std::to_string(k) + " is semi-infinite but not the last slab");
+
+    // Assignments and clear() keep the vectors' storage: rebuilding a stack of
+    // the same shape (a textured material at another shading point) allocates
+    // nothing once the storage has grown.
+    desc_ = desc;
+    interfaces_.clear();
     interfaces_.reserve(n);
     slabs_ = desc.slabs;
+    transmissive_ = chromatic_ = scatters_ = false;
+    delta_run_[0] = delta_run_[1] = DeltaRun{};
     for (std::size_t i = 0; i < n; ++i) {
         const InterfaceDesc& d = desc.interfaces[i];
         const double eta_above = i == 0 ? desc.top_ior : slabs_[i - 1].ior;
@@ -46,12 +63,7 @@ Stack::Stack(const StackDesc& desc) : desc_(desc) {
                 interfaces_.emplace_back(LambertianInterface(d.reflectance));
                 break;
         }
-        if (interfaces_.back().opaque() && i + 1 != n)
-            throw std::invalid_argument("interface " + std::to_string(i) + " is opaque but not the last layer");
     }
-    for (std::size_t k = 0; k + 1 < slabs_.size(); ++k)
-        if (slabs_[k].infinite())
-            throw std::invalid_argument("slab " + std::to_string(k) + " is semi-infinite but not the last slab");
 
     depth_.resize(n);
     depth_[0] = 0;

@@ -57,6 +57,53 @@ struct BSDFOptions {
     bool two_sided = false;
 };
 
+class LayeredBSDF;
+
+/// The BSDF calls on one stack with a pdf model fitted for another: a
+/// textured material at a shading point, whose stack differs from the
+/// material's in parameter values only. A light view over a stack and a
+/// LayeredBSDF, both owned by the caller: building one costs nothing and
+/// allocates nothing (rebuild the stack with Stack::assign). eval and sample
+/// are those of the local stack, unbiased as ever; pdf is the model's, a
+/// deterministic density that is the same for every strategy of a renderer's
+/// MIS, which is all MIS needs (docs/sampling.md, "Textured stacks"). Every
+/// LayeredBSDF call is one of these on its own stack.
+class LocalBSDF {
+public:
+    LocalBSDF(const LayeredBSDF& material, const Stack& stack) noexcept : material_(material), stack_(stack) {}
+
+    const Stack& stack() const { return stack_; }
+    BSDFFlags flags() const;
+    Spectrum eval(const Vec3& wi, const Vec3& wo, Rng& rng,
+                  TransportMode mode = TransportMode::Radiance) const noexcept;
+    std::optional<BSDFSample> sample(const Vec3& wo, Rng& rng,
+                                     TransportMode mode = TransportMode::Radiance) const noexcept;
+    std::optional<BSDFSample> sample(const Vec3& wo, double uc, double u1, double u2,
+                                     TransportMode mode = TransportMode::Radiance) const noexcept;
+    double pdf(const Vec3& wo, const Vec3& wi, TransportMode mode = TransportMode::Radiance) const noexcept;
+    double delta_probability(const Vec3& wo) const noexcept;
+    PdfModel::Albedo albedo(const Vec3& wo) const noexcept;
+    struct EvalAndSample {
+        Spectrum f{0.0};                  ///< eval estimate toward wi_light
+        std::optional<BSDFSample> sample; ///< a BSDF sample for wo
+    };
+    EvalAndSample eval_and_sample(const Vec3& wi_light, const Vec3& wo, Rng& rng) const noexcept;
+
+private:
+    // A direction as the calls see it: normalised, and mirrored below an
+    // opaque two-sided stack; `flip` says whether it was mirrored.
+    struct Local {
+        Vec3 w;
+        bool flip = false;
+        bool ok = false;
+    };
+    Local local(const Vec3& w) const noexcept;
+    BSDFSample to_bsdf_sample(const Vec3& wo, const ScatteredDirection& s, bool flip) const;
+
+    const LayeredBSDF& material_;
+    const Stack& stack_;
+};
+
 /// Immutable and thread-safe: every call takes a caller-owned Rng.
 ///
 /// Directions: any finite non-zero vector is accepted and normalised. A NaN,
@@ -83,10 +130,14 @@ public:
 
     /// One unbiased sample of f(wi, wo) (Importance: of the adjoint, f(wo, wi)).
     Spectrum eval(const Vec3& wi, const Vec3& wo, Rng& rng,
-                  TransportMode mode = TransportMode::Radiance) const noexcept;
+                  TransportMode mode = TransportMode::Radiance) const noexcept {
+        return at(stack_).eval(wi, wo, rng, mode);
+    }
     /// Sample wi given wo; the weight is f |cos wi| / p in `mode`.
     std::optional<BSDFSample> sample(const Vec3& wo, Rng& rng,
-                                     TransportMode mode = TransportMode::Radiance) const noexcept;
+                                     TransportMode mode = TransportMode::Radiance) const noexcept {
+        return at(stack_).sample(wo, rng, mode);
+    }
     /// The same from a renderer's own sample values (pbrt's Sample_f(wo, uc,
     /// u)): uc chooses the entrance's lobe and (u1, u2) its direction, so a
     /// stratified or QMC sampler stratifies the first event; the walk's
@@ -94,40 +145,36 @@ public:
     /// of (uc, u1, u2). A function of its arguments: equal inputs give
     /// bit-identical results. Values are clamped into [0, 1).
     std::optional<BSDFSample> sample(const Vec3& wo, double uc, double u1, double u2,
-                                     TransportMode mode = TransportMode::Radiance) const noexcept;
+                                     TransportMode mode = TransportMode::Radiance) const noexcept {
+        return at(stack_).sample(wo, uc, u1, u2, mode);
+    }
     /// A deterministic density over wi, close to what sample() draws, for MIS.
     /// It integrates to 1 - delta_probability(wo) over the sphere (delta
     /// samples carry no density; see docs/sampling.md). The same in both
     /// modes: the walks differ only in their weights (and, through Russian
     /// roulette, which reads them, slightly in where they end).
-    double pdf(const Vec3& wo, const Vec3& wi, TransportMode mode = TransportMode::Radiance) const noexcept;
+    double pdf(const Vec3& wo, const Vec3& wi, TransportMode mode = TransportMode::Radiance) const noexcept {
+        return at(stack_).pdf(wo, wi, mode);
+    }
     /// Share of sample() results for wo that are delta (fully specular).
-    double delta_probability(const Vec3& wo) const noexcept;
+    double delta_probability(const Vec3& wo) const noexcept { return at(stack_).delta_probability(wo); }
     /// Directional albedo seen from wo (a denoiser's albedo AOV, pbrt's rho):
     /// the integral of f(wi, wo) |cos wi| over wi on wo's side (R) and on the
     /// other side (T), delta lobes included. Cheap and deterministic: read
     /// from the pdf fit's walks (PdfModel::albedo).
-    PdfModel::Albedo albedo(const Vec3& wo) const noexcept;
+    PdfModel::Albedo albedo(const Vec3& wo) const noexcept { return at(stack_).albedo(wo); }
     const PdfModel& pdf_model() const { return model_; }
+    /// This material's calls on another stack of the same shape (a textured
+    /// material at a shading point), with this one's pdf model.
+    LocalBSDF at(const Stack& local) const noexcept { return LocalBSDF(*this, local); }
 
-    struct EvalAndSample {
-        Spectrum f{0.0};                  ///< eval estimate toward wi_light
-        std::optional<BSDFSample> sample; ///< a BSDF sample for wo
-    };
+    using EvalAndSample = LocalBSDF::EvalAndSample;
     /// Both at once, sharing work where the estimator allows it.
-    EvalAndSample eval_and_sample(const Vec3& wi_light, const Vec3& wo, Rng& rng) const noexcept;
+    EvalAndSample eval_and_sample(const Vec3& wi_light, const Vec3& wo, Rng& rng) const noexcept {
+        return at(stack_).eval_and_sample(wi_light, wo, rng);
+    }
 
 private:
-    // A direction as the calls see it: normalised, and mirrored below an
-    // opaque two-sided stack; `flip` says whether it was mirrored.
-    struct Local {
-        Vec3 w;
-        bool flip = false;
-        bool ok = false;
-    };
-    Local local(const Vec3& w) const noexcept;
-    BSDFSample to_bsdf_sample(const Vec3& wo, const ScatteredDirection& s, bool flip) const;
-
     Stack stack_;
     BSDFOptions options_;
     PdfModel model_;

@@ -49,13 +49,18 @@ std::size_t hash_value(const StackDesc& desc);
 /// trading bias for the noise of near-specular paths. alpha in [0, 1].
 StackDesc regularized(const StackDesc& desc, double alpha);
 
-/// A validated, immutable stack, safe to share between threads.
+/// A validated stack, immutable but for assign(), safe to share between threads.
 /// Depth z is 0 at the top interface and decreases downward (+z is up).
 class Stack {
 public:
     /// Throws std::invalid_argument on a structurally invalid description
     /// (material_io reports the same problems with JSON key paths first).
     explicit Stack(const StackDesc& desc);
+    /// The same as constructing from `desc`, reusing this stack's storage:
+    /// no allocation once it has held a stack of that many layers (and a
+    /// name as long). On a throw the stack is unchanged. Not while other
+    /// threads read it.
+    void assign(const StackDesc& desc);
 
     int num_interfaces() const { return int(interfaces_.size()); }
     int num_slabs() const { return int(slabs_.size()); }

@@ -32,37 +32,14 @@ struct TileCounters {
     std::uint64_t shading_points = 0, bsdf_queries = 0, capped = 0;
 };
 
-// The material at one shading point. Untextured: the shared LayeredBSDF.
-// Textured: a stack built from the template at the hit's uv, sampled and
-// evaluated with the estimators directly; the MIS pdf stays the one fitted
-// for the template's centre value. MIS only needs weights that sum to one
-// over the two strategies, so this stays unbiased (it may be less optimal).
-class ShadingPoint {
-public:
-    ShadingPoint(const LayeredBSDF& base, const Stack* local) : base_(base), stack_(local ? *local : base.stack()), local_(local) {}
-
-    Spectrum eval(const Vec3& wi, const Vec3& wo, Rng& rng) const {
-        if (!local_) return base_.eval(wi, wo, rng);
-        return eval_sample(base_.options().method, stack_, wi, wo, rng, base_.options().walk);
-    }
-    std::optional<BSDFSample> sample(const Vec3& wo, Rng& rng) const {
-        if (!local_) return base_.sample(wo, rng);
-        const auto s = scatter_walk(stack_, wo, TransportMode::Radiance, rng, base_.options().walk);
-        if (!s) return std::nullopt;
-        BSDFSample b;
-        b.wi = s->w;
-        b.weight = s->weight;
-        b.delta = s->delta;
-        b.reflection = s->w.z * wo.z > 0;
-        b.pdf = s->delta ? 0.0 : base_.pdf(wo, s->w);
-        return b;
-    }
-    double pdf(const Vec3& wo, const Vec3& wi) const { return base_.pdf(wo, wi); }
-
-private:
-    const LayeredBSDF& base_;
-    const Stack& stack_;
-    const Stack* local_;
+// The material at one shading point: the shared LayeredBSDF, or for a
+// textured material its calls on the stack built at the hit's uv (LocalBSDF:
+// the MIS pdf stays the one fitted for the template's centre value).
+// `desc` and `local` are the caller's scratch, reused: no allocation per hit
+// once they have grown.
+struct Scratch {
+    StackDesc desc;
+    std::optional<Stack> local;
 };
 
 struct Tracer {
@@ -72,9 +49,8 @@ struct Tracer {
     const MaterialTemplate& material;
     const RenderSettings& settings;
 
-    // One camera path; returns its radiance. `desc` is the caller's scratch
-    // description for textured materials (reused, so no allocation there).
-    Spectrum trace(Ray ray, Rng& rng, StackDesc& desc, TileCounters& tc, bool& hit_object) const {
+    // One camera path; returns its radiance.
+    Spectrum trace(Ray ray, Rng& rng, Scratch& scratch, TileCounters& tc, bool& hit_object) const {
         Spectrum L(0.0), beta(1.0);
         double prev_pdf = 0;
         bool prev_delta = true;  // the camera ray is a "delta" sample: no MIS against the environment
@@ -109,12 +85,12 @@ struct Tracer {
                 prev_delta = false;
                 ray = spawn(hit->p, hit->n, d);
             } else {
-                std::optional<Stack> local;
                 if (material.textured()) {
-                    material.build(hit->u, hit->v, desc);
-                    local.emplace(desc);
+                    material.build(hit->u, hit->v, scratch.desc);
+                    if (scratch.local) scratch.local->assign(scratch.desc);
+                    else scratch.local.emplace(scratch.desc);
                 }
-                const ShadingPoint bsdf(base, local ? &*local : nullptr);
+                const LocalBSDF bsdf = base.at(material.textured() ? *scratch.local : base.stack());
                 const Vec3 wo = hit->frame.to_local(wo_world);
                 ++tc.shading_points;
                 // Environment sampling.
@@ -197,7 +173,7 @@ RenderResult render(const MaterialTemplate& material, const Environment& env, co
         tbb::parallel_for(
             tbb::blocked_range<int>(0, tiles, 1),
             [&](const tbb::blocked_range<int>& range) {
-                StackDesc desc;
+                Scratch scratch;
                 TileCounters tc;
                 for (int tile = range.begin(); tile != range.end(); ++tile) {
                     const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
@@ -210,7 +186,7 @@ RenderResult render(const MaterialTemplate& material, const Environment& env, co
                             for (int i = 0; i < s.spp; ++i) {
                                 const double fx = (x + rng()) / s.width, fy = (y + rng()) / s.height;
                                 bool hit_object = false;
-                                Spectrum L = tracer.trace(scene.camera_ray(fx, fy), rng, desc, tc, hit_object);
+                                Spectrum L = tracer.trace(scene.camera_ray(fx, fy), rng, scratch, tc, hit_object);
                                 if (!L.is_finite()) L = Spectrum(0.0);  // never observed; keeps one bad path from an image
                                 sum += L;
                                 if (hit_object) {
