@@ -33,12 +33,12 @@ constexpr int kLightEvents = 2;
 // ends, in different slabs, compare directly in this measure.
 inline double per_momentum(double pdf, double eta, double cos) { return pdf / (sqr(eta) * std::abs(cos)); }
 
-// The bounce (reflected) light is sampled only where X is glossy (is_glossy,
-// kGlossyAlpha): there evaluating X at the walk's arrival is heavy-tailed. At
-// a rougher X it only adds work and a strategy no better than the others (a
-// coated conductor with X = base, docs/unidirectional.md: relative variance
-// per sample x0.30 at base roughness 0.02, x0.59 at 0.05, x0.96 at 0.1, x1.31
-// at 0.2, for ~15-40% more time per sample).
+// The light reflects only off glossy interfaces (is_glossy, kGlossyAlpha):
+// there evaluating the interface at the walk's arrival is heavy-tailed. Off a
+// rougher one a reflected light only adds work and a strategy no better than
+// the others (a coated conductor with X = base, measured with the earlier
+// bounce light: relative variance per sample x0.30 at base roughness 0.02,
+// x0.59 at 0.05, x0.96 at 0.1, x1.31 at 0.2, for ~15-40% more time).
 
 // Connects the walk's scattering vertices to w_target through the exit
 // (docs/unidirectional.md). The exit's chain (SpecularChain) carries light, in
@@ -64,18 +64,17 @@ inline double per_momentum(double pdf, double eta, double cos) { return pdf / (s
 // unit momentum (per_momentum).
 class UniEstimator {
 public:
-    /// One event of the light subpath at X: X sampled the light arriving
-    /// there, and `chain` carries the sampled direction on.
+    /// One event of the light subpath: an interface sampled the light
+    /// arriving there, and `chain` carries the sampled direction on.
     struct LightEvent {
         SpecularChain chain;
-        int iface = -1;        // where the light scattered
         Spectrum weight{0.0};  // everything from the exit to the sampled direction, over its densities
         bool down = true;      // the sampled direction heads down
-        double pdf = 0;        // X's density of it, per momentum
-        double walk_pdf = 0;   // the walk's density at X of the reverse of the light's arrival, per momentum
+        double pdf = 0;        // the interface's density of it, per momentum
+        double walk_pdf = 0;   // the walk's density there of the reverse of the light's arrival, per momentum
         // Sum over the strategies that take more of this subpath by the walk
-        // (docs/unidirectional.md, "The light at X"), per (walk density / this
-        // event's density)^2 at the connecting vertex.
+        // (docs/unidirectional.md, "The light subpath"), per (walk density /
+        // this event's density)^2 at the connecting vertex.
         double later = 0;
     };
     using LightEvents = std::array<LightEvent, kGlossyLightEvents>;
@@ -303,7 +302,6 @@ private:
             L.weight = carried * xs->f * (std::abs(xs->wi.z) / xs->pdf);
             if (L.weight.is_black()) return;
             const double eta = stack_.slab(slab).ior;
-            L.iface = at;
             L.down = xs->wi.z < 0;
             L.pdf = per_momentum(xs->pdf, eta, xs->wi.z);
             L.walk_pdf = per_momentum(I.pdf(xs->wi, -arriving, walk_lobes(at)), stack_.slab(from).ior, arriving.z);

@@ -105,7 +105,7 @@ TEST(Reciprocity, TransmissionFollowsTheEtaSquaredRelation) {
 // seen through the bottom. The walk started at the top transmits on the top's
 // narrow lobe, and the smooth interface reflects it back; paths whose first
 // top event lies off that lobe and whose reflection at the top lies on its
-// own were practically never sampled before the bounce light (the walk from
+// own were practically never sampled before uni's light reflected off the top (the walk from
 // the top came out 0.42% low here, 34 standard errors, against the walk from the
 // bottom and bdpt).
 TEST(Reciprocity, GlossyTopOverASmoothInterfaceFromBothSides) {
