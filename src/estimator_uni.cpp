@@ -191,12 +191,6 @@ private:
         if (glossy) return Lobes::Reflection;
         return std::nullopt;
     }
-    // The lobes the walk samples at interface i from inside: an outer
-    // interface's reflection only, unless it also samples the way out.
-    Lobes walk_lobes(int i) const {
-        return (i == 0 || i == stack_.num_interfaces() - 1) && !sampled_ ? Lobes::Reflection : Lobes::All;
-    }
-
     VertexEval evaluate_vertex(const WalkVertex& v, int slab, const Vec3& d) const {
         const double eta = stack_.slab(slab).ior;
         if (v.medium()) {
@@ -304,7 +298,8 @@ private:
             const double eta = stack_.slab(slab).ior;
             L.down = xs->wi.z < 0;
             L.pdf = per_momentum(xs->pdf, eta, xs->wi.z);
-            L.walk_pdf = per_momentum(I.pdf(xs->wi, -arriving, walk_lobes(at)), stack_.slab(from).ior, arriving.z);
+            const Lobes walk_lobes = inner_lobes(stack_, at, sampled_ ? WalkPurpose::Sample : WalkPurpose::Estimate);
+            L.walk_pdf = per_momentum(I.pdf(xs->wi, -arriving, walk_lobes), stack_.slab(from).ior, arriving.z);
             L.later = 1.0 + (prev_later > 0 ? sqr(L.walk_pdf / prev_pdf) * prev_later : 0.0);
             L.chain.solve_from(stack_, slab, L.down, eta * xs->wi.x, eta * xs->wi.y, adjoint(mode_), false);
             light_count_ = j + 1;

@@ -110,6 +110,14 @@ double delta_lobe_probability(const Interface& I, const Vec3& wo, const Vec3& wi
 ///    sampled direction) or by dying.
 enum class WalkPurpose : std::uint8_t { Estimate, Sample };
 
+/// The lobes the walk samples at interface i reached from inside: estimating
+/// f, an outer interface's reflection only (light leaving is counted by the
+/// connections); sampling a direction, every lobe.
+inline Lobes inner_lobes(const Stack& stack, int i, WalkPurpose purpose) {
+    const bool outer = i == 0 || i == stack.num_interfaces() - 1;
+    return outer && purpose == WalkPurpose::Estimate ? Lobes::Reflection : Lobes::All;
+}
+
 /// A vertex of a walk, as the walk reaches it.
 struct WalkVertex {
     Spectrum beta{1.0};        ///< throughput on arrival, before this vertex scatters
@@ -221,7 +229,7 @@ void random_walk(const Stack& stack, const Vec3& w_start, TransportMode mode, Wa
         if (fl.kind == Flight::Kind::Interface) {
             v.iface = fl.interface;
             v.slab = -1;
-            v.lobes = (estimate && (fl.interface == 0 || fl.interface == n - 1)) ? Lobes::Reflection : Lobes::All;
+            v.lobes = inner_lobes(stack, fl.interface, purpose);
             v.delta = stack.interface(fl.interface).delta();
         } else {
             v.iface = -1;
