@@ -56,6 +56,14 @@ void BM_ConstructBSDF(benchmark::State& state, const char* name) {
         strata::load_material(std::string(STRATA_SOURCE_DIR) + "/examples/materials/" + name + ".json");
     for (auto _ : state) benchmark::DoNotOptimize(strata::LayeredBSDF(strata::Stack(desc)));
 }
+// Round 1's larger fit (docs/sampling.md), for the trade-off against the default.
+void BM_ConstructBSDFLargeFit(benchmark::State& state, const char* name) {
+    const strata::StackDesc desc =
+        strata::load_material(std::string(STRATA_SOURCE_DIR) + "/examples/materials/" + name + ".json");
+    strata::BSDFOptions o;
+    o.pdf = strata::PdfModelOptions::large();
+    for (auto _ : state) benchmark::DoNotOptimize(strata::LayeredBSDF(strata::Stack(desc), o));
+}
 // Cached: a renderer's lookup of a material it has built, by StackDesc's hash and ==.
 void BM_CachedBSDF(benchmark::State& state, const char* name) {
     const strata::StackDesc desc =
@@ -67,11 +75,18 @@ void BM_CachedBSDF(benchmark::State& state, const char* name) {
 
 }  // namespace
 
-BENCHMARK_CAPTURE(BM_ConstructBSDF, plastic, "plastic")->Unit(benchmark::kMillisecond)->Iterations(2);
-BENCHMARK_CAPTURE(BM_ConstructBSDF, rough_plastic, "rough-plastic")->Unit(benchmark::kMillisecond)->Iterations(2);
-BENCHMARK_CAPTURE(BM_ConstructBSDF, coated_gold, "coated-gold")->Unit(benchmark::kMillisecond)->Iterations(2);
-BENCHMARK_CAPTURE(BM_ConstructBSDF, car_paint, "car-paint")->Unit(benchmark::kMillisecond)->Iterations(2);
-BENCHMARK_CAPTURE(BM_ConstructBSDF, translucent_sheet, "translucent-sheet")->Unit(benchmark::kMillisecond)->Iterations(2);
+// The fit runs in parallel: wall time on the machine's cores, and the CPU time of all threads.
+#define STRATA_CONSTRUCT(label, name)                                                                        \
+    BENCHMARK_CAPTURE(BM_ConstructBSDF, label, name)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()
+STRATA_CONSTRUCT(plastic, "plastic");
+STRATA_CONSTRUCT(rough_plastic, "rough-plastic");
+STRATA_CONSTRUCT(coated_gold, "coated-gold");
+STRATA_CONSTRUCT(lacquered_copper, "lacquered-copper");
+STRATA_CONSTRUCT(car_paint, "car-paint");
+STRATA_CONSTRUCT(translucent_sheet, "translucent-sheet");
+STRATA_CONSTRUCT(semi_infinite, "semi-infinite");
+BENCHMARK_CAPTURE(BM_ConstructBSDFLargeFit, car_paint, "car-paint")
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->Iterations(2);
 BENCHMARK_CAPTURE(BM_CachedBSDF, car_paint, "car-paint");
 BENCHMARK_CAPTURE(BM_Sample, rough_plastic, "rough-plastic");
 BENCHMARK_CAPTURE(BM_Sample, car_paint, "car-paint");
@@ -79,4 +94,4 @@ BENCHMARK_CAPTURE(BM_SampleFromValues, rough_plastic, "rough-plastic");
 BENCHMARK_CAPTURE(BM_SampleFromValues, car_paint, "car-paint");
 BENCHMARK_CAPTURE(BM_Pdf, rough_plastic, "rough-plastic");
 BENCHMARK_CAPTURE(BM_Pdf, car_paint, "car-paint");
-BENCHMARK_CAPTURE(BM_FitPdfModel, rough_plastic, "rough-plastic")->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_FitPdfModel, rough_plastic, "rough-plastic")->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();

@@ -87,6 +87,16 @@ BSDFFlags stack_flags(const Stack& stack) {
 LayeredBSDF::LayeredBSDF(Stack stack, BSDFOptions options)
     : stack_(std::move(stack)), options_(options), model_(stack_, options_.pdf), flags_(stack_flags(stack_)) {}
 
+const PdfModel& LayeredBSDF::albedo_model() const noexcept {
+    std::call_once(albedo_->once, [&] {
+        PdfModelOptions o = options_.pdf;
+        o.rows = 16;
+        o.walks_per_row = std::max<std::uint64_t>(1, options_.albedo_walks_per_row);
+        albedo_->model.emplace(stack_, o);
+    });
+    return *albedo_->model;
+}
+
 BSDFFlags LocalBSDF::flags() const { return &stack_ == &material_.stack() ? material_.flags() : stack_flags(stack_); }
 
 LocalBSDF::Local LocalBSDF::local(const Vec3& w) const noexcept {
@@ -161,7 +171,7 @@ double LocalBSDF::delta_probability(const Vec3& wo) const noexcept {
 
 PdfModel::Albedo LocalBSDF::albedo(const Vec3& wo) const noexcept {
     const Local o = local(wo);
-    return o.ok ? material_.pdf_model().albedo(o.w) : PdfModel::Albedo{};
+    return o.ok ? material_.albedo_model().albedo(o.w) : PdfModel::Albedo{};
 }
 
 LocalBSDF::EvalAndSample LocalBSDF::eval_and_sample(const Vec3& wi_light, const Vec3& wo,

@@ -13,19 +13,18 @@ namespace strata {
 
 namespace {
 
-// Rows of the fine first-exit table, and its quadrature points per row.
-constexpr int kFirstRows = 64;
-constexpr int kFirstGrid = 128;
-
-// Base-2 radical inverse: a deterministic, well-spread lobe-choice variable.
-double radical_inverse2(std::uint32_t i) {
-    i = (i << 16u) | (i >> 16u);
-    i = ((i & 0x00ff00ffu) << 8u) | ((i & 0xff00ff00u) >> 8u);
-    i = ((i & 0x0f0f0f0fu) << 4u) | ((i & 0xf0f0f0f0u) >> 4u);
-    i = ((i & 0x33333333u) << 2u) | ((i & 0xccccccccu) >> 2u);
-    i = ((i & 0x55555555u) << 1u) | ((i & 0xaaaaaaaau) >> 1u);
-    return double(i) * 0x1p-32;
+// Rows of the first-exit table over |cos wo|, and its quadrature grid per row.
+constexpr int kFirstRows = 16;
+// The table's rows sit evenly in sqrt(|cos wo|), from grazing to normal
+// incidence: the share that leaves changes fastest near grazing.
+double first_row_mu(int r) {
+    const double x = double(r) / (kFirstRows - 1);
+    return std::max(1e-4, x * x);
 }
+constexpr int kFirstGrid = 24;
+// Cells of that grid where a lobe starts or stops leaving are integrated
+// again on a kFirstRefine^2 grid of their own.
+constexpr int kFirstRefine = 4;
 
 // wo at |cos| = mu in the xz-plane, on the given side.
 Vec3 row_direction(double mu, bool top) {
@@ -35,6 +34,29 @@ Vec3 row_direction(double mu, bool top) {
 
 bool leaves_at_first_vertex(int num_interfaces, const Vec3& wo, const Vec3& wi) {
     return num_interfaces == 1 || wo.z * wi.z > 0;
+}
+
+// Probability that the entry's sampler, given its two direction numbers,
+// returns a direction that leaves at once (a reflection; either lobe for a
+// one-interface stack). The sampler picks its lobe by uc < p_reflect, so the
+// expectation over uc is the lobe's probability, which is the sample's
+// density over the density of that lobe alone (a delta sample carries it).
+struct Leave {
+    double p = 0;   // probability of leaving
+    int lobes = 0;  // bit k: lobe k (reflection, transmission) gives a direction that leaves
+};
+Leave leave_probability(const Interface& entry, const Vec3& wo, double u1, double u2, bool transmission_leaves) {
+    Leave l;
+    for (int k = 0; k < (transmission_leaves ? 2 : 1); ++k) {
+        const double uc = k == 0 ? 0.0 : std::nextafter(1.0, 0.0);  // the reflection, then the transmission
+        const auto s = entry.sample(wo, uc, u1, u2, TransportMode::Radiance, Lobes::All);
+        if (!s || !(s->pdf > 0) || (s->wi.z * wo.z > 0) != (k == 0)) continue;  // this lobe cannot leave
+        const double lobe = s->delta ? 1.0 : entry.pdf(wo, s->wi, k == 0 ? Lobes::Reflection : Lobes::Transmission);
+        if (!(lobe > 0)) continue;
+        l.p += std::min(1.0, s->pdf / lobe);
+        l.lobes |= 1 << k;
+    }
+    return l;
 }
 
 }  // namespace
@@ -61,20 +83,39 @@ void PdfModel::fit_side(const Stack& stack, Side& side, bool top) {
     side.entry.emplace(entry);
     const int n = num_interfaces_;
 
-    // Probability of leaving at the first vertex: a deterministic quadrature of
-    // the entry interface's own sampler, so it matches sample() exactly in law.
+    // Probability of leaving at the first vertex: a deterministic quadrature
+    // over the entry interface's direction numbers, so it matches sample() in law.
     side.p_first.assign(kFirstRows, 0.0);
-    for (int r = 0; r < kFirstRows; ++r) {
-        const Vec3 wo = row_direction((r + 0.5) / kFirstRows, top);
-        std::uint32_t hits = 0, idx = 0;
-        for (int a = 0; a < kFirstGrid; ++a)
-            for (int b = 0; b < kFirstGrid; ++b, ++idx) {
-                const auto s = entry.sample(wo, radical_inverse2(idx), (a + 0.5) / kFirstGrid, (b + 0.5) / kFirstGrid,
-                                            TransportMode::Radiance, Lobes::All);
-                if (s && s->pdf > 0 && leaves_at_first_vertex(n, wo, s->wi)) ++hits;
+    tbb::parallel_for(0, kFirstRows, [&](int r) {
+        const Vec3 wo = row_direction(first_row_mu(r), top);
+        if (entry.delta()) {  // a delta lobe's choice needs no direction numbers
+            side.p_first[std::size_t(r)] = leave_probability(entry, wo, 0.5, 0.5, n == 1).p;
+            return;
+        }
+        // Midpoints of a grid; cells where a lobe's directions cross the
+        // horizon (the integrand jumps there) again on a finer grid of their own.
+        constexpr int G = kFirstGrid, F = kFirstRefine;
+        std::vector<Leave> v(std::size_t(G * G));
+        for (int a = 0; a < G; ++a)
+            for (int b = 0; b < G; ++b) v[std::size_t(a * G + b)] = leave_probability(entry, wo, (a + 0.5) / G, (b + 0.5) / G, n == 1);
+        auto lobes_at = [&](int a, int b) { return v[std::size_t(std::clamp(a, 0, G - 1) * G + std::clamp(b, 0, G - 1))].lobes; };
+        double sum = 0;
+        for (int a = 0; a < G; ++a)
+            for (int b = 0; b < G; ++b) {
+                const int here = lobes_at(a, b);
+                if (lobes_at(a - 1, b) == here && lobes_at(a + 1, b) == here && lobes_at(a, b - 1) == here &&
+                    lobes_at(a, b + 1) == here) {
+                    sum += v[std::size_t(a * G + b)].p;
+                    continue;
+                }
+                double fine = 0;
+                for (int i = 0; i < F; ++i)
+                    for (int j = 0; j < F; ++j)
+                        fine += leave_probability(entry, wo, (a + (i + 0.5) / F) / G, (b + (j + 0.5) / F) / G, n == 1).p;
+                sum += fine / (F * F);
             }
-        side.p_first[std::size_t(r)] = double(hits) / double(kFirstGrid * kFirstGrid);
-    }
+        side.p_first[std::size_t(r)] = sum / double(G * G);
+    });
 
     // Fit walks, one independent stream per row: deterministic for any thread count.
     const int R = opt_.rows, NR = opt_.radial_bins, NA = opt_.azimuth_bins;
@@ -101,9 +142,7 @@ void PdfModel::fit_side(const Stack& stack, Side& side, bool top) {
             // A single interface has no inner part: the first-exit density is all of it.
             if (!s || d.vertices <= 1 || n == 1) continue;  // lost, or left at the first vertex (exact part)
             if (s->delta) { ++inner_delta; continue; }
-            const int b = bin_of(wo, s->w);
-            if (b < 0) continue;
-            t[std::size_t(b)] += 1;
+            if (!splat(t, wo, s->w)) continue;
             ++inner;
         }
         const double N = double(opt_.walks_per_row);
@@ -147,6 +186,38 @@ void PdfModel::fit_side(const Stack& stack, Side& side, bool top) {
     });
 }
 
+PdfModel::TableCoordinates PdfModel::table_coordinates(const Vec3& wo, const Vec3& wi) const {
+    TableCoordinates c;
+    c.hemisphere = wo.z * wi.z > 0 ? 0 : 1;
+    if (c.hemisphere >= hemis_ || wi.z == 0) {
+        c.hemisphere = -1;
+        return c;
+    }
+    const double ro2 = wo.x * wo.x + wo.y * wo.y;
+    const double dphi = ro2 > 0 ? std::abs(std::atan2(wo.x * wi.y - wo.y * wi.x, wo.x * wi.x + wo.y * wi.y))
+                                : std::abs(std::atan2(wi.y, wi.x));
+    c.radial = std::sqrt(std::max(0.0, 1 - std::abs(wi.z))) * opt_.radial_bins;
+    c.azimuth = dphi / kPi * opt_.azimuth_bins;
+    return c;
+}
+
+bool PdfModel::splat(std::vector<double>& t, const Vec3& wo, const Vec3& wi) const {
+    // Bilinear in bin space: a few hundred exits per row make a smoother table
+    // spread over their four nearest bins than dropped into one.
+    const TableCoordinates c = table_coordinates(wo, wi);
+    if (c.hemisphere < 0) return false;
+    const int NR = opt_.radial_bins, NA = opt_.azimuth_bins;
+    const double x = c.radial - 0.5, y = c.azimuth - 0.5;
+    const int i0 = int(std::floor(x)), a0 = int(std::floor(y));
+    const double fx = x - i0, fy = y - a0;
+    for (int di = 0; di < 2; ++di)
+        for (int da = 0; da < 2; ++da) {
+            const int i = std::clamp(i0 + di, 0, NR - 1), a = std::clamp(a0 + da, 0, NA - 1);
+            t[std::size_t((c.hemisphere * NR + i) * NA + a)] += (di ? fx : 1 - fx) * (da ? fy : 1 - fy);
+        }
+    return true;
+}
+
 double PdfModel::bin_solid_angle(int radial, int) const {
     // cos = 1 - r^2, so a ring between r_a and r_b spans r_b^2 - r_a^2 in cos;
     // each azimuth bin covers [phi, phi + pi / NA] on both sides of the fold.
@@ -155,16 +226,11 @@ double PdfModel::bin_solid_angle(int radial, int) const {
 }
 
 int PdfModel::bin_of(const Vec3& wo, const Vec3& wi) const {
-    const int h = wo.z * wi.z > 0 ? 0 : 1;
-    if (h >= hemis_ || wi.z == 0) return -1;
-    const double r = std::sqrt(std::max(0.0, 1 - std::abs(wi.z)));
-    const double ro2 = wo.x * wo.x + wo.y * wo.y;
-    double dphi = 0;
-    if (ro2 > 0) dphi = std::abs(std::atan2(wo.x * wi.y - wo.y * wi.x, wo.x * wi.x + wo.y * wi.y));
-    else dphi = std::abs(std::atan2(wi.y, wi.x));
-    const int i = std::min(int(r * opt_.radial_bins), opt_.radial_bins - 1);
-    const int a = std::min(int(dphi / kPi * opt_.azimuth_bins), opt_.azimuth_bins - 1);
-    return (h * opt_.radial_bins + i) * opt_.azimuth_bins + a;
+    const TableCoordinates c = table_coordinates(wo, wi);
+    if (c.hemisphere < 0) return -1;
+    const int i = std::min(int(c.radial), opt_.radial_bins - 1);
+    const int a = std::min(int(c.azimuth), opt_.azimuth_bins - 1);
+    return (c.hemisphere * opt_.radial_bins + i) * opt_.azimuth_bins + a;
 }
 
 PdfModel::Lookup PdfModel::row_lookup(double mu) const {
@@ -177,7 +243,7 @@ PdfModel::Lookup PdfModel::row_lookup(double mu) const {
 }
 
 double PdfModel::first_exit_mass(const Side& side, double mu) const {
-    const double x = std::clamp(mu * kFirstRows - 0.5, 0.0, double(kFirstRows - 1));
+    const double x = std::clamp(std::sqrt(mu) * (kFirstRows - 1), 0.0, double(kFirstRows - 1));
     const int a = std::min(int(x), kFirstRows - 2);
     const double t = x - a;
     return (1 - t) * side.p_first[std::size_t(a)] + t * side.p_first[std::size_t(a + 1)];

@@ -9,6 +9,8 @@
 // f(wo, wi) (docs/sampling.md, "Transport modes").
 #pragma once
 
+#include <memory>
+#include <mutex>
 #include <optional>
 
 #include "strata/estimators.h"
@@ -55,6 +57,9 @@ struct BSDFOptions {
     /// mirrored through the surface), as renderers expect of two-sided
     /// materials on single-sided geometry. Ignored for stacks that transmit.
     bool two_sided = false;
+    /// albedo(): walks per row of its own table (16 rows of |cos wo|), fitted
+    /// on the first albedo() call, so construction does not pay for it.
+    std::uint64_t albedo_walks_per_row = 1 << 15;
 };
 
 class LayeredBSDF;
@@ -160,9 +165,14 @@ public:
     double delta_probability(const Vec3& wo) const noexcept { return at(stack_).delta_probability(wo); }
     /// Directional albedo seen from wo (a denoiser's albedo AOV, pbrt's rho):
     /// the integral of f(wi, wo) |cos wi| over wi on wo's side (R) and on the
-    /// other side (T), delta lobes included. Cheap and deterministic: read
-    /// from the pdf fit's walks (PdfModel::albedo).
+    /// other side (T), delta lobes included. Deterministic, a table lookup:
+    /// the table (PdfModel::albedo of a fit with albedo_walks_per_row walks
+    /// per row, about 1% standard error) is built on the first call, once
+    /// for all threads and copies; a renderer that wants albedo AOVs pays
+    /// 0.2-1 s then, one that does not never pays it.
     PdfModel::Albedo albedo(const Vec3& wo) const noexcept { return at(stack_).albedo(wo); }
+    /// The fit albedo() reads (built on first use).
+    const PdfModel& albedo_model() const noexcept;
     const PdfModel& pdf_model() const { return model_; }
     /// This material's calls on another stack of the same shape (a textured
     /// material at a shading point), with this one's pdf model.
@@ -179,6 +189,11 @@ private:
     BSDFOptions options_;
     PdfModel model_;
     BSDFFlags flags_ = BSDFFlags::None;
+    struct LazyAlbedo {
+        std::once_flag once;
+        std::optional<PdfModel> model;
+    };
+    std::shared_ptr<LazyAlbedo> albedo_ = std::make_shared<LazyAlbedo>();
 };
 
 /// The lobes of a stack over both sides (what LayeredBSDF::flags reports).

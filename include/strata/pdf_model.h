@@ -10,8 +10,10 @@
 //  * the walk enters the stack and comes back out: that part is tabulated
 //    from fit walks with a fixed seed, per row of |cos wo|, as a piecewise
 //    constant density over (radius sqrt(1 - |cos wi|), azimuth relative to
-//    wo folded into [0, pi]), per hemisphere, mixed with a small uniform
-//    defensive density so that it is positive wherever f can be.
+//    wo folded into [0, pi]), per hemisphere, each exit spread bilinearly
+//    over its four nearest bins, mixed with a small uniform defensive
+//    density so that it is positive wherever f can be. The defaults cost
+//    2-17 ms of CPU a material (docs/sampling.md).
 // Both parts are divided by the probability that a walk succeeds, so the
 // model describes the directions sample() actually returns.
 //
@@ -33,14 +35,25 @@
 namespace strata {
 
 struct PdfModelOptions {
-    int rows = 16;                          ///< rows over |cos wo| in (0, 1]
-    std::uint64_t walks_per_row = 1 << 15;  ///< fit walks per row
-    int radial_bins = 24;                   ///< bins in sqrt(1 - |cos wi|)
-    int azimuth_bins = 24;                  ///< bins of |phi_i - phi_o| in [0, pi]
+    int rows = 8;                           ///< rows over |cos wo| in (0, 1]
+    std::uint64_t walks_per_row = 768;      ///< fit walks per row
+    int radial_bins = 12;                   ///< bins in sqrt(1 - |cos wi|)
+    int azimuth_bins = 12;                  ///< bins of |phi_i - phi_o| in [0, pi]
     int smoothing_passes = 1;               ///< [1 2 1] blur passes over the table (noise vs. detail)
     double defensive = 0.05;                ///< uniform share of the inner part (positivity)
     std::uint64_t seed = 0x5eedf17ULL;
     WalkOptions walk;
+
+    /// Round 1's default: 16 rows x 32768 walks on 24 x 24 bins, 0.1-0.5 s a
+    /// material for a closer pdf (L1 0.08-0.18 on the examples against
+    /// 0.12-0.27; the MIS variance it buys was within 4% in our measurements).
+    static PdfModelOptions large() {
+        PdfModelOptions o;
+        o.rows = 16;
+        o.walks_per_row = 1 << 15;
+        o.radial_bins = o.azimuth_bins = 24;
+        return o;
+    }
 };
 
 class PdfModel {
@@ -77,7 +90,7 @@ private:
         // and the inner density table [hemisphere][radial][azimuth].
         std::vector<double> p_inner, p_inner_delta;
         std::vector<std::vector<double>> table;
-        // Fine table over |cos wo| of the probability of leaving at the first vertex.
+        // Table over sqrt|cos wo| of the probability of leaving at the first vertex.
         std::vector<double> p_first;
         // Per row: the fit walks' mean weight returned on wo's side and on the other.
         std::vector<Albedo> albedo;
@@ -92,6 +105,13 @@ private:
     double inner_density(const Side& side, const Lookup& l, const Vec3& wo, const Vec3& wi) const;
     int bin_of(const Vec3& wo, const Vec3& wi) const;  // -1 when outside the allowed hemispheres
     double bin_solid_angle(int radial, int azimuth) const;
+    // Where wi falls in the table, in units of bins (radial, azimuth); hemisphere -1 outside it.
+    struct TableCoordinates {
+        int hemisphere = -1;
+        double radial = 0, azimuth = 0;
+    };
+    TableCoordinates table_coordinates(const Vec3& wo, const Vec3& wi) const;
+    bool splat(std::vector<double>& table, const Vec3& wo, const Vec3& wi) const;  // false outside the table
 
     PdfModelOptions opt_;
     int num_interfaces_ = 1;

@@ -69,7 +69,12 @@ TEST(Concurrency, SharedBsdfAcrossThreadsIsDeterministic) {
         const Stack stack(wild_stack(src, lim));
         std::optional<LayeredBSDF> bsdf;
         tbb::task_arena one(1);  // the pdf fit's parallel_for on one thread: TBB stays out of TSan's view
-        one.execute([&] { bsdf.emplace(stack, cheap_bsdf_options()); });
+        // The same for albedo()'s table, built on its first call (std::call_once:
+        // the threads below read it through call_once's synchronisation).
+        one.execute([&] {
+            bsdf.emplace(stack, cheap_bsdf_options());
+            (void)bsdf->albedo(Vec3(0, 0, 1));
+        });
         constexpr int kThreads = 4;
         std::vector<std::vector<double>> serial(kThreads), parallel(kThreads);
         for (int t = 0; t < kThreads; ++t) serial[t] = work(stack, *bsdf, 100 + t, n);

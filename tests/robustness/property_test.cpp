@@ -73,9 +73,9 @@ TEST(Property, RandomStacksGiveFiniteNonNegativeValues) {
         }
         if (diag.invalid) fail("invalid samples counted", Spectrum(double(diag.invalid)));
         // The renderer-facing API. Its construction fits a pdf model, with a
-        // fixed cost of ~2M interface samples whatever the options, so only
-        // every 2000th stack.
-        if (i % 2000 == 0) {
+        // fixed cost of some 10^4-10^5 interface samples whatever the
+        // options, so every 100th stack.
+        if (i % 100 == 0) {
             const LayeredBSDF bsdf(stack, cheap_bsdf_options());
             ++bsdf_checked;
             if (const std::string err = check_bsdf(bsdf, wi, wo, rng); !err.empty()) fail(err, Spectrum(0.0));

@@ -101,6 +101,7 @@ inline BSDFOptions cheap_bsdf_options() {
     o.pdf.walks_per_row = 64;
     o.pdf.radial_bins = 4;
     o.pdf.azimuth_bins = 4;
+    o.albedo_walks_per_row = 64;
     return o;
 }
 

@@ -226,14 +226,14 @@ double pdf_total(const LayeredBSDF& bsdf, const Vec3& wo) {
         }
         first = double(hits) / n / S;
     }
-    const SphereGrid grid(90, 180);
+    const SphereGrid grid(120, 240);  // fine enough for the table's edges: 90 x 180 is off by up to 1%
     double rest = 0;
     for (double v : grid.integrate(
              [&](const Vec3& w) {
                  const double p = bsdf.pdf(wo, w);
                  return exact_entry && exits(w) ? p - entry.pdf(wo, w) / S : p;
              },
-             3))
+             4))
         rest += v;
     return first + rest + bsdf.delta_probability(wo);
 }

@@ -61,18 +61,30 @@ L1 l1_distance(const LayeredBSDF& bsdf, const Vec3& wo, int n) {
     return r;
 }
 
-TEST(PdfQuality, L1DistanceToTheSampledDensityOnTheExamples) {
+// The default fit (3-10 ms a material) and round 1's larger one (0.1-0.5 s),
+// which a renderer with few materials may choose for closer MIS weights.
+void expect_close_on_the_examples(const BSDFOptions& options, double bound, const char* fit) {
     for (const char* name : {"plastic", "rough-plastic", "coated-gold", "lacquered-copper", "car-paint",
                              "translucent-sheet", "semi-infinite"}) {
         const LayeredBSDF bsdf(
-            Stack(load_material(std::string(STRATA_SOURCE_DIR) + "/examples/materials/" + name + ".json")));
+            Stack(load_material(std::string(STRATA_SOURCE_DIR) + "/examples/materials/" + name + ".json")), options);
         for (double theta : {20.0, 60.0}) {
             const L1 r = l1_distance(bsdf, direction_from_degrees(theta, 10), 400000);
-            std::printf("[ L1 ] %-18s theta_o %4.0f  L1 = %.4f  (histogram noise floor %.4f)\n", name, theta, r.distance,
-                        r.noise_floor);
-            EXPECT_LT(r.distance, 0.2) << name;  // measured 0.08-0.18 (noise floor 0.06-0.09)
+            std::printf("[ L1 ] %-7s fit  %-18s theta_o %4.0f  L1 = %.4f  (histogram noise floor %.4f)\n", fit, name,
+                        theta, r.distance, r.noise_floor);
+            EXPECT_LT(r.distance, bound) << name << ", " << fit << " fit";
         }
     }
+}
+
+TEST(PdfQuality, L1DistanceToTheSampledDensityOnTheExamples) {
+    expect_close_on_the_examples({}, 0.35, "default");  // measured 0.12-0.27 (noise floor 0.05-0.09)
+}
+
+TEST(PdfQuality, LargerFitIsCloser) {
+    BSDFOptions o;
+    o.pdf = PdfModelOptions::large();
+    expect_close_on_the_examples(o, 0.2, "larger");  // measured 0.08-0.18
 }
 
 }  // namespace
