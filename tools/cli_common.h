@@ -66,5 +66,6 @@ void register_pdf(CLI::App& app);
 void register_render(CLI::App& app);
 void register_lobe(CLI::App& app);
 void register_slice(CLI::App& app);
+void register_export(CLI::App& app);
 
 }  // namespace strata::cli

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
     strata::cli::register_render(app);
     strata::cli::register_lobe(app);
     strata::cli::register_slice(app);
+    strata::cli::register_export(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -13,6 +13,7 @@
 
 #include "strata/estimators.h"
 #include "strata/material_io.h"
+#include "support/cli_capture.h"
 #include "support/stats.h"
 
 using namespace strata;
@@ -20,22 +21,8 @@ using nlohmann::json;
 
 namespace {
 
-struct Output {
-    int status;
-    std::string out;
-};
-// stdout of a command (stderr passes through to the test log).
-Output capture(const std::string& args) {
-    const std::string cmd = std::string("'") + STRATA_BINARY + "' " + args;
-    std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
-    if (!pipe) return {-1, ""};
-    std::string out;
-    std::array<char, 4096> buf{};
-    std::size_t n;
-    while ((n = std::fread(buf.data(), 1, buf.size(), pipe.get())) > 0) out.append(buf.data(), n);
-    const int status = pclose(pipe.release());
-    return {status, out};
-}
+using Output = strata::test::CliOutput;
+Output capture(const std::string& args) { return strata::test::run_cli(args); }
 
 std::string example(const char* name) { return std::string(STRATA_SOURCE_DIR) + "/examples/materials/" + name; }
 
