@@ -20,7 +20,9 @@ int main(int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e);
+        // CLI11 prints the message (or the help) and has codes of its own
+        // (104-114); a usage error is 2, as for every other bad argument.
+        return app.exit(e) == 0 ? 0 : 2;
     } catch (const strata::MaterialError& e) {
         std::fprintf(stderr, "strata: %s\n", e.what());
         return 1;

@@ -87,9 +87,10 @@ struct Case {
 void expect_clean_failure(const Case& c) {
     const Result r = run(c.args);
     SCOPED_TRACE(c.what);
-    EXPECT_NE(r.code, 0) << "stderr: " << r.err;
     EXPECT_NE(r.code, 124) << "timed out (hang)";
     EXPECT_LT(r.code, 128) << "killed by a signal (crash): " << r.err;
+    // 1 for a bad material, 2 for a bad argument (CLI11's own codes included).
+    EXPECT_TRUE(r.code == 1 || r.code == 2) << "exit code " << r.code << ", stderr: " << r.err;
     EXPECT_TRUE(r.out.empty()) << "stdout must stay empty, got: " << r.out;
     EXPECT_NE(r.err.find(c.expect), std::string::npos) << "stderr lacks \"" << c.expect << "\": " << r.err;
     // One message: at most two lines (CLI11's own errors add a --help hint).
