@@ -50,7 +50,7 @@ void run_slice(const SliceArgs& a) {
     const Vec3 wi_dir = parse_direction(a.wi + "," + a.plane, "--wi/--plane");
     const double phi = parse_angle(a.plane, "--plane", -360, 360);
     if (!(a.step >= 0.05 && a.step <= 45)) throw UsageError("--step: expected degrees in [0.05, 45]");
-    if (a.csv.empty()) throw UsageError("--csv: give the output CSV file");
+    if (a.csv.empty() && a.plot.empty()) throw UsageError("give --csv FILE, --plot FILE.png or both");
     std::vector<std::optional<Method>> choices;
     std::stringstream ms(a.methods);
     for (std::string m; std::getline(ms, m, ',');) choices.push_back(method_option(m));
@@ -103,28 +103,39 @@ void run_slice(const SliceArgs& a) {
         }
     }
     progress.finish();
-    const std::string tmp = a.csv + ".tmp";
+    // Without --csv the plot reads a temporary CSV next to it, removed afterwards.
+    const std::string csv = a.csv.empty() ? a.plot + ".slice.csv" : a.csv;
+    const std::string tmp = csv + ".tmp";
     {
         std::ofstream f(tmp);
         f << out.str();
-        if (!f) throw std::runtime_error(a.csv + ": cannot write");
+        if (!f) throw std::runtime_error(csv + ": cannot write");
     }
-    if (std::rename(tmp.c_str(), a.csv.c_str()) != 0) throw std::runtime_error(a.csv + ": cannot write");
+    if (std::rename(tmp.c_str(), csv.c_str()) != 0) throw std::runtime_error(csv + ": cannot write");
     bool plotted = false;
     if (!a.plot.empty()) {
         // The source tree's script, or the installed copy once the tree is gone.
         std::string script = std::string(STRATA_SCRIPTS_DIR) + "/plot_slice.py";
         if (!std::ifstream(script)) script = std::string(STRATA_INSTALLED_SCRIPTS_DIR) + "/plot_slice.py";
         const std::string cmd = "/usr/bin/python3 " + shell_quote(script) +
-                                " " + shell_quote(a.csv) + " -o " + shell_quote(a.plot);
+                                " " + shell_quote(csv) + " -o " + shell_quote(a.plot);
         plotted = std::system(cmd.c_str()) == 0;
-        if (!plotted)
+        if (a.csv.empty()) {
+            std::remove(csv.c_str());
+            if (!plotted)
+                throw std::runtime_error(a.plot + ": plotting failed (needs /usr/bin/python3 with matplotlib); "
+                                         "nothing written (add --csv to keep the data)");
+        } else if (!plotted) {
             std::fprintf(stderr, "strata: warning: plotting failed (needs /usr/bin/python3 with matplotlib); %s written\n",
                          a.csv.c_str());
+        }
     }
     if (a.json) {
-        nlohmann::json j = {{"csv", a.csv}, {"points", total}, {"seconds", seconds}, {"plotted", plotted}};
+        nlohmann::json j = {{"csv", a.csv.empty() ? nlohmann::json(nullptr) : nlohmann::json(a.csv)},
+                            {"points", total}, {"seconds", seconds}, {"plotted", plotted}};
         std::puts(j.dump().c_str());
+    } else if (a.csv.empty()) {
+        fmt::print("wrote {} ({} points, {:.2f} s)\n", a.plot, total, seconds);
     } else {
         fmt::print("wrote {} ({} points, {:.2f} s){}\n", a.csv, total, seconds, plotted ? " and " + a.plot : "");
     }
@@ -137,7 +148,7 @@ void register_slice(CLI::App& app) {
     cmd->add_option("material", a->material, "Material file (JSON)")->required();
     cmd->add_option("--wi", a->wi, "Incident polar angle THETA in degrees")->required();
     cmd->add_option("--plane", a->plane, "Azimuth PHI of the plane of incidence (wi lies at PHI)")->capture_default_str();
-    cmd->add_option("--csv", a->csv, "Output CSV")->required();
+    cmd->add_option("--csv", a->csv, "Output CSV (--csv, --plot or both)");
     cmd->add_option("--method", a->methods, "Comma-separated estimators (auto, uni, bdpt, bdpt-naive), e.g. uni,bdpt")->capture_default_str();
     cmd->add_option("--step", a->step, "Angular step in degrees")->capture_default_str();
     cmd->add_option("--samples,-n", a->samples, "Samples per point")->capture_default_str();

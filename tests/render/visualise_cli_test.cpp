@@ -122,6 +122,24 @@ TEST(SliceCommand, WritesCsvAndMatchesEval) {
     }
 }
 
+// --plot alone: the PNG and no CSV left behind; neither is a usage error.
+TEST(SliceCommand, PlotWithoutCsv) {
+    const fs::path d = tmpdir();
+    const fs::path png = d / "alone.png";
+    const Output o = run("slice '" + example("plastic.json") + "' --wi 30 --step 30 --samples 256 --plot '" +
+                         png.string() + "' --json");
+    ASSERT_EQ(o.rc, 0) << o.out;
+    const auto j = nlohmann::json::parse(o.out.substr(o.out.find('{')));
+    EXPECT_TRUE(j["csv"].is_null()) << o.out;
+    EXPECT_TRUE(j["plotted"].get<bool>()) << o.out;
+    std::ifstream in(png, std::ios::binary);
+    char sig[8] = {};
+    in.read(sig, 8);
+    EXPECT_EQ(std::string(sig + 1, 3), "PNG");
+    EXPECT_FALSE(fs::exists(png.string() + ".slice.csv"));
+    EXPECT_EQ(run("slice '" + example("plastic.json") + "' --wi 30").rc, 2);
+}
+
 TEST(SliceCommand, TexturedNeedsUv) {
     const fs::path d = tmpdir();
     const std::string mat = example("textured-tiles.json");
