@@ -4,6 +4,9 @@ signed outgoing angle, reflection and transmission halves side by side, one
 line per (file, method) with a +-2 standard error band.
 
     scripts/plot_slice.py a.csv [b.csv ...] -o plot.png [--log] [--title T]
+
+The drawing functions are also the Python module's strata.plot_slice (the
+build copies this file into the package as strata/_plot_slice.py).
 """
 import argparse
 import csv
@@ -17,6 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 
 def read(path):
+    """{(method, side): (theta_o, value, stderr)} from a slice CSV."""
     series = {}
     with open(path, newline="") as f:
         for row in csv.DictReader(f):
@@ -28,6 +32,44 @@ def read(path):
     return series
 
 
+def new_figure():
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.4), sharey=True)
+    return fig, axes
+
+
+def draw(axes, series, label_prefix=None):
+    """One line per (method, side) of `series` with its +-2 s.e. band."""
+    for (method, side), (t, v, e) in sorted(series.items()):
+        ax = axes[0 if side == "R" else 1]
+        label = f"{label_prefix} {method}" if label_prefix else method
+        line, = ax.plot(t, v, lw=1.2, label=label)
+        lo = [x - 2 * s for x, s in zip(v, e)]
+        hi = [x + 2 * s for x, s in zip(v, e)]
+        ax.fill_between(t, lo, hi, color=line.get_color(), alpha=0.25, lw=0)
+
+
+def finish(fig, axes, log=False, title=None):
+    for ax, name in zip(axes, ["reflection", "transmission"]):
+        ax.set_title(name, fontsize=10)
+        ax.set_xlabel("signed theta_o (deg); + = away from wi")
+        ax.set_xlim(-90, 90)
+        ax.grid(alpha=0.3)
+        if log:
+            ax.set_yscale("log")
+    axes[0].set_ylabel("f |cos theta_o|  (band: +-2 s.e.)")
+    axes[0].legend(fontsize=8)
+    if title:
+        fig.suptitle(title, fontsize=11)
+    fig.tight_layout()
+
+
+def save(fig, output):
+    """Write atomically: a reader never sees half a PNG."""
+    tmp = output + ".tmp.png"
+    fig.savefig(tmp, dpi=90)
+    os.replace(tmp, output)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("csv", nargs="+")
@@ -35,31 +77,11 @@ def main():
     ap.add_argument("--log", action="store_true", help="logarithmic value axis")
     ap.add_argument("--title", default=None)
     a = ap.parse_args()
-    fig, axes = plt.subplots(1, 2, figsize=(9, 3.4), sharey=True)
+    fig, axes = new_figure()
     for path in a.csv:
-        label_file = os.path.splitext(os.path.basename(path))[0] if len(a.csv) > 1 else None
-        for (method, side), (t, v, e) in sorted(read(path).items()):
-            ax = axes[0 if side == "R" else 1]
-            label = f"{label_file} {method}" if label_file else method
-            line, = ax.plot(t, v, lw=1.2, label=label)
-            lo = [x - 2 * s for x, s in zip(v, e)]
-            hi = [x + 2 * s for x, s in zip(v, e)]
-            ax.fill_between(t, lo, hi, color=line.get_color(), alpha=0.25, lw=0)
-    for ax, name in zip(axes, ["reflection", "transmission"]):
-        ax.set_title(name, fontsize=10)
-        ax.set_xlabel("signed theta_o (deg); + = away from wi")
-        ax.set_xlim(-90, 90)
-        ax.grid(alpha=0.3)
-        if a.log:
-            ax.set_yscale("log")
-    axes[0].set_ylabel("f |cos theta_o|  (band: +-2 s.e.)")
-    axes[0].legend(fontsize=8)
-    if a.title:
-        fig.suptitle(a.title, fontsize=11)
-    fig.tight_layout()
-    tmp = a.output + ".tmp.png"
-    fig.savefig(tmp, dpi=90)
-    os.replace(tmp, a.output)
+        draw(axes, read(path), os.path.splitext(os.path.basename(path))[0] if len(a.csv) > 1 else None)
+    finish(fig, axes, a.log, a.title)
+    save(fig, a.output)
     return 0
 
 

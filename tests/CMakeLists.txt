@@ -36,3 +36,12 @@ foreach(file ${STRATA_TEST_FILES})
 endforeach()
 
 add_subdirectory(packaging)
+
+# The Python module's tests (pytest from Debian), against the module in
+# build/python and the CLI in build/.
+if(STRATA_PYTHON_BUILT)
+  add_test(NAME python.pytest
+           COMMAND ${STRATA_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.pytest PROPERTIES LABELS python TIMEOUT 900
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;STRATA_BINARY=$<TARGET_FILE:strata>;STRATA_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()

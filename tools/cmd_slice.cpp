@@ -12,6 +12,7 @@
 #include "cli_common.h"
 #include "strata/constants.h"
 #include "strata/preview/material_point.h"
+#include "strata/preview/slice.h"
 
 #ifndef STRATA_SCRIPTS_DIR
 #define STRATA_SCRIPTS_DIR "scripts"
@@ -31,15 +32,6 @@ struct SliceArgs {
     bool json = false;
 };
 
-// Outgoing direction at signed angle t (degrees) in the plane of azimuth phi:
-// t > 0 lies on the far side from wi (the mirror direction is t = theta_i).
-// Reflection is wi's side of the surface, transmission the other.
-Vec3 slice_direction(double t_deg, double phi_deg, bool transmission, bool wi_above) {
-    const double t = t_deg * kPi / 180, phi = (phi_deg + 180) * kPi / 180;
-    const double s = std::sin(t), c = std::cos(t);
-    return {s * std::cos(phi), s * std::sin(phi), transmission == wi_above ? -c : c};
-}
-
 std::string shell_quote(const std::string& s) {
     std::string q = "'";
     for (char ch : s) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
@@ -47,7 +39,7 @@ std::string shell_quote(const std::string& s) {
 }
 
 void run_slice(const SliceArgs& a) {
-    const Vec3 wi_dir = parse_direction(a.wi + "," + a.plane, "--wi/--plane");
+    const double theta_i = parse_angle(a.wi, "--wi", 0, 180);
     const double phi = parse_angle(a.plane, "--plane", -360, 360);
     if (!(a.step >= 0.05 && a.step <= 45)) throw UsageError("--step: expected degrees in [0.05, 45]");
     if (a.csv.empty() && a.plot.empty()) throw UsageError("give --csv FILE, --plot FILE.png or both");
@@ -64,45 +56,33 @@ void run_slice(const SliceArgs& a) {
         }
     }
     const Stack stack = preview::load_stack_at(a.material, uv);
-    std::vector<Method> methods;
-    for (const auto& c : choices) methods.push_back(resolve_method(c, stack));
-    RunOptions opt;
-    opt.samples = positive_count(a.samples, "--samples");
-    opt.seed = a.seed;
-
-    const int n = int(std::floor(180.0 / a.step + 1e-9)) + 1;
-    const int total = int(methods.size()) * 2 * n;
+    preview::SliceSettings settings;
+    settings.theta_i = theta_i;
+    settings.plane = phi;
+    settings.step = a.step;
+    settings.methods.clear();
+    for (const auto& c : choices) settings.methods.push_back(resolve_method(c, stack));
+    settings.samples = positive_count(a.samples, "--samples");
+    settings.seed = a.seed;
     Progress progress(!a.json);
+    settings.progress = &Progress::callback;
+    settings.progress_user = &progress;
+    double seconds = 0;
+    Diagnostics diag;
+    const std::vector<preview::SlicePoint> points = preview::compute_slice(stack, settings, &seconds, &diag);
+    progress.finish();
+    warn_diagnostics(diag);
+    const int total = int(points.size());
     std::ostringstream out;
     out << "method,side,theta_o,value,stderr,r,g,b,r_stderr,g_stderr,b_stderr\n";
-    int done = 0;
-    double seconds = 0;
-    for (Method m : methods) {
-        opt.method = m;
-        for (int side = 0; side < 2; ++side) {
-            const bool trans = side == 1;
-            const bool zero_side = trans && !stack.transmissive();
-            for (int i = 0; i < n; ++i, ++done) {
-                const double t = std::min(90.0, -90.0 + i * a.step);
-                const Vec3 wo = slice_direction(t, phi, trans, wi_dir.z > 0);
-                Spectrum v(0.0), e(0.0);
-                if (!zero_side && std::abs(t) < 90) {
-                    opt.seed = a.seed + std::uint64_t(done) * 0x9e3779b97f4a7c15ULL;
-                    const Estimate est = estimate_eval(stack, wi_dir, wo, opt);
-                    warn_diagnostics(est.diag);
-                    seconds += est.seconds;
-                    v = est.mean * std::abs(wo.z);
-                    e = est.stderr_ * std::abs(wo.z);
-                }
-                out << fmt::format("{},{},{:.6g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n",
-                                   method_name(m), trans ? "T" : "R", t, v.average(),
-                                   e.average() /* an upper bound: the channels share walks */, v[0], v[1 % kChannels],
-                                   v[2 % kChannels], e[0], e[1 % kChannels], e[2 % kChannels]);
-                progress.update(double(done + 1) / total);
-            }
-        }
+    for (const preview::SlicePoint& p : points) {
+        const Spectrum& v = p.value;
+        const Spectrum& e = p.stderr_;
+        out << fmt::format("{},{},{:.6g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n",
+                           method_name(p.method), p.transmission ? "T" : "R", p.theta_o, v.average(),
+                           e.average() /* an upper bound: the channels share walks */, v[0], v[1 % kChannels],
+                           v[2 % kChannels], e[0], e[1 % kChannels], e[2 % kChannels]);
     }
-    progress.finish();
     // Without --csv the plot reads a temporary CSV next to it, removed afterwards.
     const std::string csv = a.csv.empty() ? a.plot + ".slice.csv" : a.csv;
     const std::string tmp = csv + ".tmp";

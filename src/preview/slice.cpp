@@ -1,0 +1,56 @@
+// Slices through the BSDF along the plane of incidence (strata/preview/slice.h).
+#include "strata/preview/slice.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "strata/constants.h"
+#include "strata/vector.h"
+
+namespace strata::preview {
+
+Vec3 slice_direction(double t_deg, double plane_deg, bool transmission, bool wi_above) {
+    const double t = t_deg * kPi / 180, phi = (plane_deg + 180) * kPi / 180;
+    const double s = std::sin(t), c = std::cos(t);
+    return {s * std::cos(phi), s * std::sin(phi), transmission == wi_above ? -c : c};
+}
+
+std::vector<SlicePoint> compute_slice(const Stack& stack, const SliceSettings& settings, double* seconds,
+                                      Diagnostics* diag) {
+    const Vec3 wi = direction_from_degrees(settings.theta_i, settings.plane);
+    const int n = int(std::floor(180.0 / settings.step + 1e-9)) + 1;
+    const int total = int(settings.methods.size()) * 2 * n;
+    std::vector<SlicePoint> points;
+    points.reserve(std::size_t(total));
+    RunOptions opt;
+    opt.samples = settings.samples;
+    double time = 0;
+    for (Method m : settings.methods) {
+        opt.method = m;
+        for (int side = 0; side < 2; ++side) {
+            const bool trans = side == 1;
+            const bool zero_side = trans && !stack.transmissive();
+            for (int i = 0; i < n; ++i) {
+                SlicePoint p;
+                p.method = m;
+                p.transmission = trans;
+                p.theta_o = std::min(90.0, -90.0 + i * settings.step);
+                const Vec3 wo = slice_direction(p.theta_o, settings.plane, trans, wi.z > 0);
+                if (!zero_side && std::abs(p.theta_o) < 90) {
+                    opt.seed = settings.seed + std::uint64_t(points.size()) * 0x9e3779b97f4a7c15ULL;
+                    const Estimate est = estimate_eval(stack, wi, wo, opt);
+                    if (diag) *diag += est.diag;
+                    time += est.seconds;
+                    p.value = est.mean * std::abs(wo.z);
+                    p.stderr_ = est.stderr_ * std::abs(wo.z);
+                }
+                points.push_back(p);
+                if (settings.progress) settings.progress(double(points.size()) / total, settings.progress_user);
+            }
+        }
+    }
+    if (seconds) *seconds = time;
+    return points;
+}
+
+}  // namespace strata::preview
