@@ -74,20 +74,29 @@ std::shared_ptr<Material> make_material(StackDesc desc) {
     }
 }
 
-/// Directions as an (N, 3) array of doubles; anything else is a ValueError
+/// Directions read in place from an (N, 3) C-contiguous array of doubles
+/// (the caller's argument keeps it alive); any other shape is a ValueError
 /// naming the argument.
-std::vector<Vec3> directions(const Array& a, const char* name) {
-    if (a.ndim() != 2 || a.shape(1) != 3)
-        throw py::value_error(std::string(name) + ": expected an array of shape (N, 3), got shape " +
-                              py::str(py::tuple(py::cast(std::vector<py::ssize_t>(a.shape(), a.shape() + a.ndim()))))
-                                  .cast<std::string>());
-    const auto r = a.unchecked<2>();
-    std::vector<Vec3> out(std::size_t(a.shape(0)));
-    for (py::ssize_t i = 0; i < a.shape(0); ++i) out[std::size_t(i)] = {r(i, 0), r(i, 1), r(i, 2)};
-    return out;
-}
+class Directions {
+public:
+    Directions(const Array& a, const char* name) {
+        if (a.ndim() != 2 || a.shape(1) != 3) {
+            std::string shape;
+            for (py::ssize_t d = 0; d < a.ndim(); ++d) shape += (d ? ", " : "") + std::to_string(a.shape(d));
+            throw py::value_error(std::string(name) + ": expected an array of shape (N, 3), got shape (" + shape + ")");
+        }
+        data_ = a.data();
+        size_ = std::size_t(a.shape(0));
+    }
+    std::size_t size() const { return size_; }
+    Vec3 operator[](std::size_t i) const { return {data_[3 * i], data_[3 * i + 1], data_[3 * i + 2]}; }
 
-void check_rows(const std::vector<Vec3>& a, const std::vector<Vec3>& b, const char* names) {
+private:
+    const double* data_ = nullptr;
+    std::size_t size_ = 0;
+};
+
+void check_rows(const Directions& a, const Directions& b, const char* names) {
     if (a.size() != b.size())
         throw py::value_error(std::string(names) + ": expected the same number of rows, got " +
                               std::to_string(a.size()) + " and " + std::to_string(b.size()));
@@ -107,7 +116,7 @@ void put(Array& a, std::size_t i, const Spectrum& s) {
 
 py::tuple eval(const Material& m, const Array& wi_a, const Array& wo_a, std::int64_t samples,
                const std::string& method, std::uint64_t seed) {
-    const auto wi = directions(wi_a, "wi"), wo = directions(wo_a, "wo");
+    const Directions wi(wi_a, "wi"), wo(wo_a, "wo");
     check_rows(wi, wo, "wi, wo");
     RunOptions opt;
     opt.samples = count_arg(samples, "samples");
@@ -130,7 +139,7 @@ py::tuple eval(const Material& m, const Array& wi_a, const Array& wo_a, std::int
 }
 
 py::dict albedo(const Material& m, const Array& w_a, std::int64_t samples, std::uint64_t seed) {
-    const auto w = directions(w_a, "w");
+    const Directions w(w_a, "w");
     RunOptions opt;
     opt.samples = count_arg(samples, "samples");
     std::vector<AlbedoEstimate> est(w.size());
@@ -162,7 +171,7 @@ py::dict albedo(const Material& m, const Array& w_a, std::int64_t samples, std::
 constexpr std::size_t kSampleChunk = 4096;
 
 py::dict sample(const Material& m, const Array& wo_a, std::uint64_t seed) {
-    const auto wo = directions(wo_a, "wo");
+    const Directions wo(wo_a, "wo");
     const std::size_t n = wo.size();
     std::vector<std::optional<BSDFSample>> out(n);
     {
@@ -203,35 +212,33 @@ py::dict sample(const Material& m, const Array& wo_a, std::uint64_t seed) {
 }
 
 Array pdf(const Material& m, const Array& wo_a, const Array& wi_a) {
-    const auto wo = directions(wo_a, "wo"), wi = directions(wi_a, "wi");
+    const Directions wo(wo_a, "wo"), wi(wi_a, "wi");
     check_rows(wo, wi, "wo, wi");
     Array out({py::ssize_t(wo.size())});
-    std::vector<double> p(wo.size());
+    double* p = out.mutable_data();
     {
         py::gil_scoped_release release;
         const LayeredBSDF& bsdf = m.bsdf();
         tbb::parallel_for(std::size_t(0), wo.size(), [&](std::size_t i) { p[i] = bsdf.pdf(wo[i], wi[i]); });
     }
-    std::copy(p.begin(), p.end(), out.mutable_data());
     return out;
 }
 
 Array delta_probability(const Material& m, const Array& wo_a) {
-    const auto wo = directions(wo_a, "wo");
+    const Directions wo(wo_a, "wo");
     Array out({py::ssize_t(wo.size())});
-    std::vector<double> p(wo.size());
+    double* p = out.mutable_data();
     {
         py::gil_scoped_release release;
         const LayeredBSDF& bsdf = m.bsdf();
-        for (std::size_t i = 0; i < wo.size(); ++i) p[i] = bsdf.delta_probability(wo[i]);
+        tbb::parallel_for(std::size_t(0), wo.size(), [&](std::size_t i) { p[i] = bsdf.delta_probability(wo[i]); });
     }
-    std::copy(p.begin(), p.end(), out.mutable_data());
     return out;
 }
 
 py::dict lobe(const Material& m, const Array& wi_a, int resolution, std::int64_t spp, const std::string& method,
               std::uint64_t seed) {
-    const auto wi = directions(wi_a, "wi");
+    const Directions wi(wi_a, "wi");
     if (wi.size() != 1) throw py::value_error("wi: expected one direction");
     if (resolution < 8 || resolution > 2048) throw py::value_error("resolution: expected a disk diameter in [8, 2048]");
     preview::LobeSettings s;

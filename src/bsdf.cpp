@@ -30,12 +30,9 @@ double unit_interval(double u) {
     return u >= 0 ? std::min(u, kBelowOne) : 0.0;  // NaN and negatives to 0
 }
 // A finite, non-zero direction off the surface plane, normalised; else nothing.
-std::optional<Vec3> unit_direction(const Vec3& w) {
-    if (!is_finite(w)) return std::nullopt;
-    const double len = length(w);
-    if (!(len > 0)) return std::nullopt;
-    const Vec3 u = w / len;
-    if (u.z == 0) return std::nullopt;
+std::optional<Vec3> surface_direction(const Vec3& w) {
+    const auto u = unit_direction(w);
+    if (!u || u->z == 0) return std::nullopt;
     return u;
 }
 Vec3 mirrored(Vec3 w, bool flip) {
@@ -100,7 +97,7 @@ const PdfModel& LayeredBSDF::albedo_model() const noexcept {
 BSDFFlags LocalBSDF::flags() const { return &stack_ == &material_.stack() ? material_.flags() : stack_flags(stack_); }
 
 LocalBSDF::Local LocalBSDF::local(const Vec3& w) const noexcept {
-    const auto u = unit_direction(w);
+    const auto u = surface_direction(w);
     if (!u) return {};
     if (u->z < 0 && !stack_.transmissive()) {
         if (!material_.options().two_sided) return {};
@@ -113,7 +110,7 @@ Spectrum LocalBSDF::eval(const Vec3& wi, const Vec3& wo, Rng& rng, TransportMode
     // The adjoint BSDF is f with its arguments exchanged: light from wo, seen along wi.
     if (mode == TransportMode::Importance) return eval(wo, wi, rng, TransportMode::Radiance);
     const Local o = local(wo);
-    const auto i = unit_direction(wi);
+    const auto i = surface_direction(wi);
     if (!o.ok || !i) return Spectrum(0.0);
     return eval_sample(material_.options().method, stack_, mirrored(*i, o.flip), o.w, rng, material_.options().walk);
 }
@@ -159,7 +156,7 @@ BSDFSample LocalBSDF::to_bsdf_sample(const Vec3& wo, const ScatteredDirection& s
 
 double LocalBSDF::pdf(const Vec3& wo, const Vec3& wi, TransportMode) const noexcept {
     const Local o = local(wo);
-    const auto i = unit_direction(wi);
+    const auto i = surface_direction(wi);
     if (!o.ok || !i) return 0.0;
     return material_.pdf_model().pdf(o.w, mirrored(*i, o.flip));
 }
@@ -184,7 +181,7 @@ LocalBSDF::EvalAndSample LocalBSDF::eval_and_sample(const Vec3& wi_light, const 
         r.sample = sample(wo, rng);
         return r;
     }
-    const auto i = unit_direction(wi_light);
+    const auto i = surface_direction(wi_light);
     // A light no path can reach (invalid, or behind an opaque stack: the
     // shared walk would not start): f is 0, and the sample is sample()'s.
     if (!i || (!stack_.transmissive() && mirrored(*i, o.flip).z < 0)) {

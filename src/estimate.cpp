@@ -121,8 +121,19 @@ Spectrum eval_sample(Method method, const Stack& stack, const Vec3& wi, const Ve
     return Spectrum(0.0);
 }
 
-Estimate estimate_eval(const Stack& stack, const Vec3& wi, const Vec3& wo, const RunOptions& opt) {
+// The answer for a direction that is no direction (NaN, infinite, zero).
+static Estimate invalid_estimate(const RunOptions& opt) {
+    Estimate e;
+    e.samples = opt.samples;
+    return e;
+}
+
+Estimate estimate_eval(const Stack& stack, const Vec3& wi_in, const Vec3& wo_in, const RunOptions& opt) {
     const auto t0 = std::chrono::steady_clock::now();
+    // The walks assume unit directions; NaN or zero ones have f = 0.
+    const auto ui = unit_direction(wi_in), uo = unit_direction(wo_in);
+    if (!ui || !uo) return invalid_estimate(opt);
+    const Vec3 wi = *ui, wo = *uo;
     auto results = run_chunks(opt, [&](Rng& rng, ChunkResult& r) {
         r.a.add(eval_sample(opt.method, stack, wi, wo, rng, opt.walk, &r.diag));
     });
@@ -132,8 +143,11 @@ Estimate estimate_eval(const Stack& stack, const Vec3& wi, const Vec3& wo, const
     return finish(m, diag, seconds_since(t0));
 }
 
-AlbedoEstimate estimate_albedo(const Stack& stack, const Vec3& wi, const RunOptions& opt) {
+AlbedoEstimate estimate_albedo(const Stack& stack, const Vec3& wi_in, const RunOptions& opt) {
     const auto t0 = std::chrono::steady_clock::now();
+    const auto ui = unit_direction(wi_in);
+    if (!ui) return {invalid_estimate(opt), invalid_estimate(opt)};
+    const Vec3 wi = *ui;
     auto results = run_chunks(opt, [&](Rng& rng, ChunkResult& r) {
         const auto s = scatter_walk(stack, wi, TransportMode::Importance, rng, opt.walk, &r.diag);
         // R is what returns to the side the light came from, whichever side that is.

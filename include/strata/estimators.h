@@ -136,7 +136,9 @@ struct RunOptions {
 };
 
 /// Average of `samples` eval samples, in parallel. The result depends on the
-/// seed only, not on the number of threads.
+/// seed only, not on the number of threads. wi and wo may have any length
+/// (they are normalised); a NaN, infinite or zero one gives 0 (as does
+/// estimate_albedo's).
 Estimate estimate_eval(const Stack& stack, const Vec3& wi, const Vec3& wo, const RunOptions& opt);
 
 struct AlbedoEstimate {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cmath>
+#include <optional>
 
 namespace strata {
 
@@ -31,6 +32,14 @@ constexpr Vec3 cross(const Vec3& a, const Vec3& b) {
 inline double length(const Vec3& v) { return std::sqrt(dot(v, v)); }
 inline Vec3 normalize(const Vec3& v) { return v / length(v); }
 inline bool is_finite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+/// A caller's direction made unit, for the entry points that accept any
+/// length: w / |w| when w is finite and non-zero, else nothing.
+inline std::optional<Vec3> unit_direction(const Vec3& w) {
+    if (!is_finite(w)) return std::nullopt;
+    const double len = length(w);
+    if (!(len > 0)) return std::nullopt;
+    return w / len;
+}
 
 /// Mirror reflection of w about the normal n (both pointing away from the surface).
 constexpr Vec3 reflect(const Vec3& w, const Vec3& n) { return 2.0 * dot(w, n) * n - w; }

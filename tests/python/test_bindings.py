@@ -235,3 +235,19 @@ def test_help_tells_the_conventions():
     assert "wi" in doc and "stderr" in doc
     text = " ".join(strata.__doc__.split())
     assert "toward the light" in text and "per steradian" in text
+
+
+def test_bad_directions_give_zeros_not_nan():
+    # Zero, NaN and in-plane directions: f = 0, pdf = 0, no sample, as the
+    # library promises; a non-unit direction is normalised.
+    m = strata.load_material(SHEET)
+    bad = np.array([[0, 0, 0], [np.nan, 0, 1], [1, 0, 0]], dtype=float)
+    good = np.tile(strata.direction(30.0), (3, 1))
+    for v in (strata.eval(m, bad, good, samples=64).value, strata.eval(m, good, bad, samples=64).value,
+              strata.albedo(m, bad, samples=64).R):
+        assert np.array_equal(v, np.zeros((3, 3)))
+    assert np.array_equal(strata.pdf(m, bad, good), np.zeros(3))
+    assert not strata.sample(m, bad).valid.any()
+    scaled = strata.eval(m, strata.direction(30.0) * 5, strata.direction(40.0, 180.0), samples=256).value
+    unit = strata.eval(m, strata.direction(30.0), strata.direction(40.0, 180.0), samples=256).value
+    np.testing.assert_allclose(scaled, unit, rtol=1e-12)
