@@ -33,6 +33,7 @@ find_package(nlohmann_json 3.10 REQUIRED)  # public: material_io.h names json
 find_package(fmt REQUIRED)
 find_package(TBB REQUIRED)
 find_package(PNG REQUIRED)  # textures (src/texture.cpp) read PNG
+find_package(pugixml REQUIRED)  # the Mitsuba import (src/mitsuba_import.cpp) reads XML
 
 if(STRATA_SANITIZE)
   add_compile_options(-fsanitize=${STRATA_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
@@ -53,7 +54,7 @@ set_target_properties(strata_core PROPERTIES EXPORT_NAME strata OUTPUT_NAME stra
 target_compile_features(strata_core PUBLIC cxx_std_17)
 target_include_directories(strata_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(strata_core PUBLIC nlohmann_json::nlohmann_json PRIVATE fmt::fmt TBB::tbb PNG::PNG)
+target_link_libraries(strata_core PUBLIC nlohmann_json::nlohmann_json PRIVATE fmt::fmt TBB::tbb PNG::PNG pugixml::pugixml)
 # Nothing reads errno: without it sqrt compiles to one instruction.
 target_compile_options(strata_core PRIVATE -Wall -Wextra -Wpedantic -fno-math-errno)
 set(STRATA_EXPORTED strata_core)
