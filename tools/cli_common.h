@@ -67,5 +67,6 @@ void register_render(CLI::App& app);
 void register_lobe(CLI::App& app);
 void register_slice(CLI::App& app);
 void register_export(CLI::App& app);
+void register_import(CLI::App& app);
 
 }  // namespace strata::cli

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
     strata::cli::register_lobe(app);
     strata::cli::register_slice(app);
     strata::cli::register_export(app);
+    strata::cli::register_import(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
