@@ -269,6 +269,9 @@ private:
     std::set<std::string> used_;
 };
 
+// Every Mitsuba BSDF reads it (a check that clamps albedos to 1).
+const char* const kEnergyCheck = "a check of the values; strata validates them instead";
+
 // Mitsuba scales the Fresnel terms by these; strata's interfaces are
 // physical and have no such factor, so only the neutral value 1 passes.
 void check_unit_scale(Params& p, const std::string& name) {
@@ -323,7 +326,7 @@ struct Sides {
 InterfaceDesc read_surface(xml_node n, std::optional<double> above, Sides& sides, std::vector<std::string>& notes) {
     Params p(n, notes);
     const std::string type = n.attribute("type").value();
-    p.ignore("ensureEnergyConservation", "boolean", "a check of the values; strata validates them instead");
+    p.ignore("ensureEnergyConservation", "boolean", kEnergyCheck);
     InterfaceDesc d;
     sides.above = sides.below = above.value_or(1.0);
     if (type == "dielectric" || type == "roughdielectric") {
@@ -440,6 +443,7 @@ MitsubaMaterial read_multilayered(xml_node bsdf, const std::string& name) {
         {"pdfRepetitive", "integer", stoch_pdf},
         {"diffusePdf", "float", stoch_pdf}};
     for (const auto& [name, tag, why] : estimator) p.ignore(name, tag, why);
+    p.ignore("ensureEnergyConservation", "boolean", kEnergyCheck);
 
     const long layers = p.integer("nbLayers").value_or(2);
     if (layers < 1 || layers > 64) {

@@ -107,13 +107,14 @@ TEST(MitsubaImport, EveryPluginParameterMapsToItsStrataValue) {
         // against the slab's 1.5.
         expect_rgb(base.eta, 0.2 / 1.25 * 1.5, 0.9 / 1.25 * 1.5, 1.1 / 1.25 * 1.5, "eta");
         expect_rgb(base.k, 3.9 / 1.25 * 1.5, 2.4 / 1.25 * 1.5, 2.1 / 1.25 * 1.5, "k");
-        // The estimator settings, sampleVisible and the isotropic medium's
-        // density / orientation are accepted with a note each.
+        // The estimator settings, sampleVisible, ensureEnergyConservation and
+        // the isotropic medium's density / orientation are accepted with a
+        // note each.
         const auto& notes = find(ms, "gold_coat").notes;
-        EXPECT_EQ(notes.size(), 13u);
+        EXPECT_EQ(notes.size(), 14u);
         for (const char* p : {"bidir", "pdf", "maxDepth", "MIS", "multilayer", "stochPdfDepth", "pdfRepetitive",
                               "diffusePdf", "bidirUseAnalog", "maxSurvivalProb", "sampleVisible", "density_0",
-                              "orientation_0"}) {
+                              "orientation_0", "ensureEnergyConservation"}) {
             bool seen = false;
             for (const auto& n : notes) seen |= n.find("[@name='" + std::string(p) + "']: ignored") != std::string::npos;
             EXPECT_TRUE(seen) << p;

@@ -19,6 +19,7 @@
         <float name="diffusePdf" value="0.1"/>
         <boolean name="bidirUseAnalog" value="false"/>
         <float name="maxSurvivalProb" value="0.9"/>
+        <boolean name="ensureEnergyConservation" value="true"/>
         <integer name="nbLayers" value="2"/>
 
         <bsdf type="roughdielectric" name="surface_0">
