@@ -16,6 +16,9 @@
 
 namespace strata::cli {
 
+/// The version string (--version, and the generator in files strata writes).
+inline constexpr const char* kVersion = "strata 0.1.0";
+
 /// A usage error: printed as "strata: <message>", exit code 2.
 struct UsageError : std::runtime_error {
     using std::runtime_error::runtime_error;
@@ -67,5 +70,6 @@ void register_render(CLI::App& app);
 void register_lobe(CLI::App& app);
 void register_slice(CLI::App& app);
 void register_export(CLI::App& app);
+void register_bake(CLI::App& app);
 
 }  // namespace strata::cli

@@ -7,7 +7,7 @@
 
 int main(int argc, char** argv) {
     CLI::App app{"strata: layered BSDFs by position-free Monte Carlo (Guo, Hasan, Zhao 2018)"};
-    app.set_version_flag("--version", "strata 0.1.0");
+    app.set_version_flag("--version", strata::cli::kVersion);
     app.require_subcommand(1);
     strata::cli::register_eval(app);
     strata::cli::register_albedo(app);
@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
     strata::cli::register_lobe(app);
     strata::cli::register_slice(app);
     strata::cli::register_export(app);
+    strata::cli::register_bake(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
