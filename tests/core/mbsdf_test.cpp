@@ -360,6 +360,16 @@ TEST(Mbsdf, CliFileFollowsTheSpecification) {
     EXPECT_EQ(run_cli("bake --check '" + dir.file("l.mbsdf") + "' --json").exit_code(), 0);
 }
 
+TEST(Mbsdf, SmoothTopIsReportedAsExcluded) {
+    TempDir dir;
+    const std::string plastic = std::string(STRATA_SOURCE_DIR) + "/examples/materials/plastic.json";
+    const std::string out = dir.file("p.mbsdf");
+    const CliOutput r = run_cli("bake '" + plastic + "' -o '" + out + "' --resolution 2 --samples 2 --json 2>/dev/null");
+    ASSERT_EQ(r.exit_code(), 0);
+    EXPECT_EQ(nlohmann::json::parse(r.out)["delta_excluded"], true);
+    EXPECT_EQ(read_mbsdf(out).meta("delta_lobes").rfind("excluded: the smooth top interface", 0), 0u);
+}
+
 TEST(Mbsdf, CorruptedFilesAreRefused) {
     TempDir dir;
     const Mbsdf m = bake(example("translucent-sheet.json"), 2, 3, 4).mbsdf;
