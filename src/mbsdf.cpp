@@ -11,7 +11,6 @@
 #include <fstream>
 #include <iterator>
 #include <mutex>
-#include <sstream>
 
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
