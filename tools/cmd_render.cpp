@@ -1,4 +1,5 @@
 // strata render: the material on the preview object, path traced.
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <thread>
@@ -13,7 +14,8 @@ namespace strata::cli {
 
 namespace {
 struct RenderArgs {
-    std::string material, output, exr, scene = "sphere", env = "studio", method = "auto", size = "512x512";
+    std::string material, output, exr, scene = "sphere", env = "studio", method = "auto", size = "512x512",
+                view = "neutral";
     std::int64_t spp = 16;
     int threads = 0;
     std::uint64_t seed = 1;
@@ -58,6 +60,10 @@ void run_render(const RenderArgs& a) {
     if (!scene) throw UsageError(fmt::format("--scene: expected sphere, float or probe, got \"{}\"", a.scene));
     s.scene = *scene;
     if (a.output.empty() && a.exr.empty()) throw UsageError("-o/--output or --exr: give an output file");
+    const auto transform = parse_view_transform(a.view);
+    if (!transform) throw UsageError(fmt::format("--view: expected neutral or clamp, got \"{}\"", a.view));
+    if (!std::isfinite(a.exposure) || std::abs(a.exposure) > 64)
+        throw UsageError("--exposure: expected stops in [-64, 64]");
     const bool out_exr = !a.output.empty() && has_exr_extension(a.output);
     if (!a.output.empty() && !out_exr) {
         const auto ext = a.output.size() >= 4 ? a.output.substr(a.output.size() - 4) : "";
@@ -89,7 +95,7 @@ void run_render(const RenderArgs& a) {
 
     if (!a.output.empty()) {
         if (out_exr) write_exr(a.output, r.image);
-        else write_png(a.output, r.image, false, a.exposure);
+        else write_png(a.output, r.image, View{*transform, a.exposure});
     }
     if (!a.exr.empty()) write_exr(a.exr, r.image);
     if (r.stats.bounce_capped)
@@ -106,6 +112,8 @@ void run_render(const RenderArgs& a) {
                             {"spp", s.spp},
                             {"bsdf_queries_per_shading_point", st.bsdf_queries_per_shading_point()},
                             {"method", std::string(method_name(s.method))},
+                            {"view", std::string(view_transform_name(*transform))},
+                            {"exposure", a.exposure},
                             {"scene", scene_name(s.scene)},
                             {"textured", material.textured()}};
         std::puts(j.dump().c_str());
@@ -136,7 +144,11 @@ void register_render(CLI::App& app) {
     cmd->add_option("--max-bounces", a->max_bounces, "Cap the path length (biased; 0 = Russian roulette only)")
         ->capture_default_str();
     cmd->add_option("--bsdf-evals", a->bsdf_evals, "BSDF eval estimates averaged per light sample")->capture_default_str();
-    cmd->add_option("--exposure", a->exposure, "Exposure in stops for the PNG")->capture_default_str();
+    cmd->add_option("--exposure", a->exposure, "Exposure in stops for the PNG (EXR stays linear and unscaled)")
+        ->capture_default_str();
+    cmd->add_option("--view", a->view,
+                    "View transform for the PNG: neutral (Khronos PBR Neutral) or clamp (docs/render.md)")
+        ->capture_default_str();
     cmd->add_flag("--json", a->json, "Print the summary as one JSON object");
     cmd->callback([a] { run_render(*a); });
 }

@@ -61,14 +61,8 @@ unsigned char to_srgb8(double v) {
 
 bool has_exr_extension(const std::string& path) { return lower_extension(path) == ".exr"; }
 
-void write_png(const std::string& path, const Image& img, bool display, double exposure) {
-    const double gain = std::exp2(exposure);
-    std::vector<unsigned char> bytes(img.rgb.size());
-    for (std::size_t i = 0; i < bytes.size(); ++i) {
-        const double v = img.rgb[i];
-        bytes[i] = display ? static_cast<unsigned char>(std::lround(std::clamp(v, 0.0, 1.0) * 255.0))
-                           : to_srgb8(v * gain);
-    }
+namespace {
+void write_png_bytes(const std::string& path, const Image& img, const std::vector<unsigned char>& bytes) {
     write_atomically(path, [&](const std::string& tmp) {
         png_image image{};
         image.version = PNG_IMAGE_VERSION;
@@ -78,6 +72,28 @@ void write_png(const std::string& path, const Image& img, bool display, double e
         if (!png_image_write_to_file(&image, tmp.c_str(), 0, bytes.data(), 0, nullptr))
             throw std::runtime_error(path + ": cannot write PNG (" + image.message + ")");
     });
+}
+}  // namespace
+
+void encode_pixel(const View& view, const float linear[3], unsigned char out[3]) {
+    const double in[3] = {linear[0], linear[1], linear[2]};
+    double display[3];
+    apply_view(view, in, display);
+    for (int c = 0; c < 3; ++c) out[c] = to_srgb8(display[c]);
+}
+
+void write_png(const std::string& path, const Image& img, const View& view) {
+    std::vector<unsigned char> bytes(img.rgb.size());
+    for (std::size_t i = 0; i + 2 < bytes.size(); i += 3) encode_pixel(view, &img.rgb[i], &bytes[i]);
+    write_png_bytes(path, img, bytes);
+}
+
+void write_png(const std::string& path, const Image& img, bool display, double exposure) {
+    if (!display) return write_png(path, img, View{ViewTransform::Clamp, exposure});
+    std::vector<unsigned char> bytes(img.rgb.size());
+    for (std::size_t i = 0; i < bytes.size(); ++i)
+        bytes[i] = static_cast<unsigned char>(std::lround(std::clamp(double(img.rgb[i]), 0.0, 1.0) * 255.0));
+    write_png_bytes(path, img, bytes);
 }
 
 void write_exr(const std::string& path, const Image& img) {
@@ -102,6 +118,29 @@ void write_exr(const std::string& path, const Image& img) {
 
 Image read_exr(const std::string& path) {
     try {
+        {
+            // R, G and B channels are read as 32-bit floats whatever their
+            // stored type, so a float EXR keeps every bit (the RGBA
+            // interface would round it to half, and overflow above 65504).
+            Imf::InputFile file(path.c_str());
+            const Imf::ChannelList& ch = file.header().channels();
+            if (ch.findChannel("R") && ch.findChannel("G") && ch.findChannel("B")) {
+                const Imath::Box2i dw = file.header().dataWindow();
+                const int w = dw.max.x - dw.min.x + 1, h = dw.max.y - dw.min.y + 1;
+                Image img(w, h);
+                const std::size_t xs = 3 * sizeof(float), ys = xs * std::size_t(w);
+                char* base = reinterpret_cast<char*>(img.rgb.data()) - std::ptrdiff_t(dw.min.x) * std::ptrdiff_t(xs) -
+                             std::ptrdiff_t(dw.min.y) * std::ptrdiff_t(ys);
+                Imf::FrameBuffer fb;
+                fb.insert("R", Imf::Slice(Imf::FLOAT, base, xs, ys));
+                fb.insert("G", Imf::Slice(Imf::FLOAT, base + sizeof(float), xs, ys));
+                fb.insert("B", Imf::Slice(Imf::FLOAT, base + 2 * sizeof(float), xs, ys));
+                file.setFrameBuffer(fb);
+                file.readPixels(dw.min.y, dw.max.y);
+                return img;
+            }
+        }
+        // Luminance or luminance-chroma files: the RGBA interface converts them.
         Imf::RgbaInputFile file(path.c_str());
         const Imath::Box2i dw = file.dataWindow();
         const int w = dw.max.x - dw.min.x + 1, h = dw.max.y - dw.min.y + 1;

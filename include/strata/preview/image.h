@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "strata/preview/view.h"
 #include "strata/spectrum.h"
 
 namespace strata::preview {
@@ -27,9 +28,14 @@ struct Image {
 /// Linear value to an 8-bit sRGB code (clamped).
 unsigned char to_srgb8(double linear);
 
+/// Write a PNG of scene-linear RGB through the view (exposure, view
+/// transform, sRGB encoding; view.h). Throws std::runtime_error naming the file.
+void write_png(const std::string& path, const Image& img, const View& view);
+/// The 8-bit sRGB codes write_png stores for one scene-linear pixel.
+void encode_pixel(const View& view, const float linear[3], unsigned char out[3]);
 /// Write a PNG. `display` = the values are already display-referred in [0, 1]
-/// (lobe images); otherwise they are linear radiance, scaled by 2^exposure,
-/// clamped and sRGB-encoded. Throws std::runtime_error naming the file.
+/// (lobe pictures); otherwise they are linear radiance, scaled by 2^exposure,
+/// clamped and sRGB-encoded (the `clamp` view).
 void write_png(const std::string& path, const Image& img, bool display = false, double exposure = 0);
 /// Write linear float RGB OpenEXR.
 void write_exr(const std::string& path, const Image& img);
