@@ -513,8 +513,8 @@ std::vector<MitsubaMaterial> import_mitsuba(const std::string& xml_text, const s
     pugi::xml_document doc;
     const pugi::xml_parse_result parsed = doc.load_buffer(xml_text.data(), xml_text.size());
     if (!parsed)
-        throw ImportError(fmt::format("{}: not well-formed XML at byte {}: {}", source, parsed.offset,
-                                      parsed.description()));
+        throw ImportError(fmt::format("{}not well-formed XML at byte {}: {}", source.empty() ? "" : source + ": ",
+                                      parsed.offset, parsed.description()));
     std::vector<xml_node> found;
     for (const pugi::xpath_node& x : doc.select_nodes("//bsdf[@type='multilayered']")) found.push_back(x.node());
     if (found.empty())

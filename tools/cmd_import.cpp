@@ -69,7 +69,7 @@ void run_import(const ImportArgs& a) {
     if (a.out_dir.empty()) throw UsageError("import: -o DIR is required (the folder for the material files)");
     std::vector<MitsubaMaterial> materials;
     try {
-        materials = import_mitsuba(read_text(a.mitsuba), a.mitsuba);
+        materials = import_mitsuba(read_text(a.mitsuba), "");  // the file is named below
     } catch (const ImportError& e) {
         throw MaterialError(fmt::format("{}: {}", a.mitsuba, e.what()));
     }

@@ -40,7 +40,7 @@ struct MitsubaMaterial {
 /// document order, each validated as a strata material. Throws ImportError
 /// on the first problem (malformed XML, no multilayered BSDF, a parameter
 /// strata cannot represent, duplicate or unsafe output names); `source`
-/// names the text in XML syntax errors only.
+/// (when not empty) names the text in XML syntax errors only.
 std::vector<MitsubaMaterial> import_mitsuba(const std::string& xml_text, const std::string& source = "<string>");
 
 }  // namespace strata

@@ -198,6 +198,15 @@ std::vector<Case> bad_arguments() {
     v.push_back({"albedo phi 1e308", {"albedo", kGood, "--theta", "10", "--phi", "1e308"}, "--phi"});
     v.push_back({"albedo zero samples", {"albedo", kGood, "--theta", "10", "-n", "0"}, "--samples"});
     v.push_back({"albedo negative samples", {"albedo", kGood, "--theta", "10", "-n", "-1"}, "--samples"});
+    const std::string out = (scratch() / "out").string();
+    v.push_back({"render unknown view", {"render", kGood, "-o", (scratch() / "x.png").string(), "--view", "filmic"}, "--view"});
+    v.push_back({"bake without -o", {"bake", kGood}, "-o"});
+    v.push_back({"bake resolution 1", {"bake", kGood, "-o", (scratch() / "x.mbsdf").string(), "--resolution", "1,4"}, "--resolution"});
+    v.push_back({"bake --check on JSON", {"bake", "--check", kGood}, "not a valid MBSDF"});
+    v.push_back({"bake --check truncated", {"bake", "--check", write_file("t.mbsdf", std::string("NVIDIA ARC MBSDF V1\nMBSDF_DATA_REFLECTION=\n\x01\x00", 45)).string()}, "truncated"});
+    v.push_back({"import without --mitsuba", {"import", "-o", out}, "--mitsuba"});
+    v.push_back({"import malformed XML", {"import", "--mitsuba", write_file("bad.xml", "<scene><bsdf type=\"multilayered\">").string(), "-o", out}, "not well-formed XML"});
+    v.push_back({"import normal map", {"import", "--mitsuba", write_file("nm.xml", "<scene version=\"0.6.0\"><bsdf type=\"multilayered\" id=\"m\"><integer name=\"nbLayers\" value=\"1\"/><bsdf type=\"diffuse\" name=\"surface_0\"/><texture type=\"bitmap\" name=\"normal_tex_0\"/></bsdf></scene>").string(), "-o", out}, "normal map"});
     v.push_back({"no subcommand", {}, "subcommand"});
     v.push_back({"unknown subcommand", {"explode"}, "subcommand"});
     return v;
