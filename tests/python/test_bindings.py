@@ -251,3 +251,14 @@ def test_bad_directions_give_zeros_not_nan():
     scaled = strata.eval(m, strata.direction(30.0) * 5, strata.direction(40.0, 180.0), samples=256).value
     unit = strata.eval(m, strata.direction(30.0), strata.direction(40.0, 180.0), samples=256).value
     np.testing.assert_allclose(scaled, unit, rtol=1e-12)
+
+
+def test_plot_slice_draws_the_cli_plot(tmp_path):
+    d = strata.slice(str(PLASTIC), 30, step=10, samples=64, method="uni")
+    fig = strata.plot_slice(d, str(tmp_path / "s.png"), log=True, title="plastic")
+    assert (tmp_path / "s.png").stat().st_size > 5000
+    left, right = fig.axes[:2]
+    assert left.get_title() == "reflection" and right.get_title() == "transmission"
+    assert left.get_yscale() == "log" and fig._suptitle.get_text() == "plastic"
+    (line,) = left.get_lines()
+    np.testing.assert_allclose(line.get_ydata(), d["value"][~d["transmission"]].mean(axis=1))
