@@ -51,6 +51,7 @@ void run_eval_batch(const EvalArgs& a) {
         return estimate_json(e, opt.method).dump();
     });
     warn_diagnostics(diag);
+    fail_if_malformed(queries);
 }
 
 void run_eval(const EvalArgs& a) {

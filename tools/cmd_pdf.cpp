@@ -29,6 +29,7 @@ void run_pdf(const PdfArgs& a) {
         run_batch(queries, [&](std::size_t, const Query& q) {
             return nlohmann::json{{"pdf", bsdf.pdf(q.wo, q.wi)}}.dump();
         });
+        fail_if_malformed(queries);
         return;
     }
     const double p = bsdf.pdf(wo, wi);
