@@ -151,18 +151,18 @@ py::dict albedo(const Material& m, const Array& w_a, std::int64_t samples, std::
             est[i] = estimate_albedo(m.stack(), w[i], o);
         });
     }
-    Array R = spectra(w.size()), T = spectra(w.size()), Re = spectra(w.size()), Te = spectra(w.size());
-    for (std::size_t i = 0; i < est.size(); ++i) {
-        put(R, i, est[i].R.mean);
-        put(T, i, est[i].T.mean);
-        put(Re, i, est[i].R.stderr_);
-        put(Te, i, est[i].T.stderr_);
-    }
     py::dict d;
-    d["R"] = R;
-    d["T"] = T;
-    d["R_stderr"] = Re;
-    d["T_stderr"] = Te;
+    const auto column = [&](const char* key, auto part) {
+        Array a = spectra(w.size());
+        for (std::size_t i = 0; i < est.size(); ++i) put(a, i, part(est[i]));
+        d[key] = a;
+    };
+    column("R", [](const AlbedoEstimate& e) { return e.R.mean; });
+    column("T", [](const AlbedoEstimate& e) { return e.T.mean; });
+    column("R_stderr", [](const AlbedoEstimate& e) { return e.R.stderr_; });
+    column("T_stderr", [](const AlbedoEstimate& e) { return e.T.stderr_; });
+    column("R_delta", [](const AlbedoEstimate& e) { return e.R_delta.mean; });
+    column("T_delta", [](const AlbedoEstimate& e) { return e.T_delta.mean; });
     return d;
 }
 

@@ -56,7 +56,7 @@ struct Moments {
 };
 
 struct ChunkResult {
-    Moments a, b;
+    Moments a, b, c, d;  // eval uses a; albedo a, b (R, T) and c, d (their delta parts)
     Diagnostics diag;
 };
 
@@ -89,6 +89,8 @@ std::vector<ChunkResult> run_chunks(const RunOptions& opt, Body body) {
         for (std::uint64_t k = 0; k < count; ++k) {
             total[0].a.merge(batch[k].a);
             total[0].b.merge(batch[k].b);
+            total[0].c.merge(batch[k].c);
+            total[0].d.merge(batch[k].d);
             total[0].diag += batch[k].diag;
         }
     }
@@ -146,7 +148,7 @@ Estimate estimate_eval(const Stack& stack, const Vec3& wi_in, const Vec3& wo_in,
 AlbedoEstimate estimate_albedo(const Stack& stack, const Vec3& wi_in, const RunOptions& opt) {
     const auto t0 = std::chrono::steady_clock::now();
     const auto ui = unit_direction(wi_in);
-    if (!ui) return {invalid_estimate(opt), invalid_estimate(opt)};
+    if (!ui) return {invalid_estimate(opt), invalid_estimate(opt), invalid_estimate(opt), invalid_estimate(opt)};
     const Vec3 wi = *ui;
     auto results = run_chunks(opt, [&](Rng& rng, ChunkResult& r) {
         const auto s = scatter_walk(stack, wi, TransportMode::Importance, rng, opt.walk, &r.diag);
@@ -154,12 +156,13 @@ AlbedoEstimate estimate_albedo(const Stack& stack, const Vec3& wi_in, const RunO
         const bool back = s && s->w.z * wi.z > 0, through = s && s->w.z * wi.z < 0;
         r.a.add(back ? s->weight : Spectrum(0.0));
         r.b.add(through ? s->weight : Spectrum(0.0));
+        r.c.add(back && s->delta ? s->weight : Spectrum(0.0));
+        r.d.add(through && s->delta ? s->weight : Spectrum(0.0));
     });
-    Moments mr, mt;
-    Diagnostics diag;
-    for (const auto& r : results) { mr.merge(r.a); mt.merge(r.b); diag += r.diag; }
+    const ChunkResult& r = results[0];
     const double secs = seconds_since(t0);
-    return {finish(mr, diag, secs), finish(mt, diag, secs)};
+    return {finish(r.a, r.diag, secs), finish(r.b, r.diag, secs), finish(r.c, r.diag, secs),
+            finish(r.d, r.diag, secs)};
 }
 
 }  // namespace strata

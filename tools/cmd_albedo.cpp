@@ -34,13 +34,17 @@ void run_albedo(const AlbedoArgs& a) {
     if (a.json) {
         nlohmann::json j = {{"R", to_json(e.R.mean)},        {"T", to_json(e.T.mean)},
                             {"R_stderr", to_json(e.R.stderr_)}, {"T_stderr", to_json(e.T.stderr_)},
+                            {"R_delta", to_json(e.R_delta.mean)}, {"T_delta", to_json(e.T_delta.mean)},
                             {"samples", e.R.samples},        {"seconds", e.R.seconds}};
         std::puts(j.dump().c_str());
         return;
     }
-    fmt::print("R = {}  (stderr {})\nT = {}  (stderr {})\nsamples = {}  time = {:.3f} s\n", format_spectrum(e.R.mean),
-               format_spectrum(e.R.stderr_), format_spectrum(e.T.mean), format_spectrum(e.T.stderr_), e.R.samples,
-               e.R.seconds);
+    fmt::print("R = {}  (stderr {})\nT = {}  (stderr {})\n", format_spectrum(e.R.mean), format_spectrum(e.R.stderr_),
+               format_spectrum(e.T.mean), format_spectrum(e.T.stderr_));
+    if (e.R_delta.mean.max() > 0 || e.T_delta.mean.max() > 0)
+        fmt::print("of which specular (delta lobes, not in f): R {}  T {}\n", format_spectrum(e.R_delta.mean),
+                   format_spectrum(e.T_delta.mean));
+    fmt::print("samples = {}  time = {:.3f} s\n", e.R.samples, e.R.seconds);
 }
 }  // namespace
 

@@ -143,6 +143,9 @@ Estimate estimate_eval(const Stack& stack, const Vec3& wi, const Vec3& wo, const
 
 struct AlbedoEstimate {
     Estimate R, T;  ///< reflected and transmitted fractions, delta parts included
+    /// The parts of R and T carried by fully specular walks (the delta
+    /// lobes that f and eval leave out), from the same walks.
+    Estimate R_delta, T_delta;
 };
 /// Fractions of light arriving from wi (pointing toward the light) that
 /// return to wi's side (R, reflected) and that cross to the other side (T,

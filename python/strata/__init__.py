@@ -134,6 +134,8 @@ class AlbedoResult(NamedTuple):
     T: _np.ndarray         #: transmitted fraction, shape (N, 3)
     R_stderr: _np.ndarray
     T_stderr: _np.ndarray
+    R_delta: _np.ndarray   #: the part of R in delta (specular) lobes, which f leaves out
+    T_delta: _np.ndarray   #: the part of T in delta lobes
 
 
 def albedo(material, w, samples=1 << 18, seed=1):
@@ -149,7 +151,7 @@ def albedo(material, w, samples=1 << 18, seed=1):
     d = _strata.albedo(m, w, int(samples), int(seed))
     if single:
         d = {k: v[0] for k, v in d.items()}
-    return AlbedoResult(d["R"], d["T"], d["R_stderr"], d["T_stderr"])
+    return AlbedoResult(d["R"], d["T"], d["R_stderr"], d["T_stderr"], d["R_delta"], d["T_delta"])
 
 
 class SampleResult(NamedTuple):

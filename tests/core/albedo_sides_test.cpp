@@ -74,6 +74,32 @@ TEST(AlbedoSides, LoneSmoothInterfaceIsAFresnelCoinFlipFromBothSides) {
             const Spectrum sigma(std::sqrt(F * (1 - F) / double(kSamples)));
             EXPECT_TRUE(test::agree(test::Measured(a.R.mean, sigma), Spectrum(F))) << what << ": R = F";
             EXPECT_TRUE(test::agree(test::Measured(a.T.mean, sigma), Spectrum(1 - F))) << what << ": T = 1 - F";
+            // Every walk is specular: the delta parts are the whole.
+            EXPECT_EQ(a.R_delta.mean, a.R.mean) << what;
+            EXPECT_EQ(a.T_delta.mean, a.T.mean) << what;
+        }
+    }
+}
+
+// The delta parts of a smooth coat over a diffuse base: only the walks that
+// reflect off the coat at once stay specular (a coin flip of probability F,
+// weight 1); any that enter meet the diffuse base. A rough coat has none.
+TEST(AlbedoSides, DeltaPartsOfACoatOverADiffuseBase) {
+    std::uint64_t seed = 300;
+    for (double roughness : {0.0, 0.3}) {
+        const json material = {{"layers",
+                                {{{"type", "dielectric"}, {"roughness", roughness}},
+                                 {{"type", "medium"}, {"ior", 1.5}, {"thickness", 0.2}, {"sigma_t", 0.5}, {"albedo", 0.7}},
+                                 {{"type", "diffuse"}, {"reflectance", 0.8}}}}};
+        const Stack stack(parse_material(material));
+        for (double theta : {0.0, 45.0, 80.0}) {
+            const AlbedoEstimate a = test::run_albedo(stack, direction_from_degrees(theta, 0), kSamples, ++seed);
+            const double F = roughness == 0 ? ref::fresnel_dielectric_exact(std::cos(theta * M_PI / 180), 1.0, 1.5) : 0;
+            const Spectrum sigma(std::sqrt(F * (1 - F) / double(kSamples)));
+            EXPECT_TRUE(test::agree(test::Measured(a.R_delta.mean, sigma), Spectrum(F)))
+                << "roughness " << roughness << " theta " << theta << ": R_delta = F";
+            EXPECT_EQ(a.T_delta.mean, Spectrum(0.0));
+            EXPECT_GT(a.R.mean.min(), a.R_delta.mean.max());  // the diffuse part is there too
         }
     }
 }
