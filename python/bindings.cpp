@@ -271,6 +271,9 @@ py::dict lobe(const Material& m, const Array& wi_a, int resolution, std::int64_t
     out["rgb"] = rgb;
     out["max"] = d.max_value;
     out["method"] = std::string(method_name(s.method));
+    const auto rgb3 = [](const Spectrum& x) { return std::vector<double>{x[0], x[1 % kChannels], x[2 % kChannels]}; };
+    out["delta_reflection"] = rgb3(d.delta_reflection);
+    out["delta_transmission"] = rgb3(d.delta_transmission);
     return out;
 }
 

@@ -21,7 +21,7 @@ struct LobeArgs {
     std::int64_t spp = 64;
     double decades = 4;
     std::uint64_t seed = 1;
-    bool json = false;
+    bool json = false, false_colour = false;
 };
 
 std::optional<std::pair<double, double>> uv_option(const std::string& text) {
@@ -57,7 +57,7 @@ void run_lobe(const LobeArgs& a) {
     progress.finish();
     std::string title = stack.name().empty() ? a.material : stack.name();
     title += fmt::format("  WI {}", a.wi);
-    write_png(a.output, lobe_picture(d, s.wi, a.scale == "log", a.decades, title), true);
+    write_png(a.output, lobe_picture(d, s.wi, LobeStyle{a.scale == "log", a.decades, a.false_colour}, title), true);
     if (!a.csv.empty()) {
         // Per-pixel values, for checks against `strata eval`.
         const std::string tmp = a.csv + ".tmp";
@@ -84,6 +84,8 @@ void run_lobe(const LobeArgs& a) {
     }
     if (a.json) {
         nlohmann::json j = {{"max", d.max_value}, {"resolution", d.resolution}, {"spp", s.spp},
+                            {"delta_reflection", to_json(d.delta_reflection)},
+                            {"delta_transmission", to_json(d.delta_transmission)},
                             {"method", std::string(method_name(s.method))}, {"output", a.output}};
         std::puts(j.dump().c_str());
     } else {
@@ -107,6 +109,8 @@ void register_lobe(CLI::App& app) {
     cmd->add_option("--seed", a->seed, "Random seed")->capture_default_str();
     cmd->add_option("--uv", a->uv, "Evaluate a textured material at U,V");
     cmd->add_option("--csv", a->csv, "Also write every pixel's value and standard error as CSV");
+    cmd->add_flag("--false-colour", a->false_colour,
+                  "False colour of the channel mean instead of the pixels' own colour (docs/render.md)");
     cmd->add_flag("--json", a->json, "Print a JSON summary");
     cmd->callback([a] { run_lobe(*a); });
 }

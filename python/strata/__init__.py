@@ -199,7 +199,8 @@ def lobe(material, wi, resolution=128, spp=64, method="auto", seed=1):
     computes it: Lambert equal-area disks of ``resolution`` pixels, index 0
     the +z hemisphere and 1 the -z one (seen from above). Returns a dict:
     value and stderr (2, res, res) channel means (NaN outside the disks), rgb
-    (2, res, res, 3), max, method."""
+    (2, res, res, 3), max, method, and delta_reflection / delta_transmission:
+    the energy in the delta lobes the disks leave out (RGB lists)."""
     m = _material(material)
     (wi,), _ = _dirs(wi)
     return _strata.lobe(m, wi, int(resolution), int(spp), str(method), int(seed))

@@ -8,7 +8,9 @@
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
 
+#include "strata/constants.h"
 #include "strata/preview/font.h"
+#include "strata/preview/view.h"
 
 namespace strata::preview {
 
@@ -76,8 +78,18 @@ LobeData compute_lobe(const Stack& stack, const LobeSettings& st) {
         if (st.progress && done % 8 == 0) st.progress(double(done) / rows, st.progress_user);
     });
     for (int h = 0; h < 2; ++h)
-        for (double v : d.value[h])
-            if (std::isfinite(v)) d.max_value = std::max(d.max_value, v);
+        for (std::size_t i = 0; i < n; ++i)
+            if (std::isfinite(d.value[h][i])) {
+                d.max_value = std::max(d.max_value, d.value[h][i]);
+                d.max_channel = std::max(d.max_channel, d.rgb[h][i].max());
+            }
+    d.transmissive = transmissive;
+    RunOptions opt;
+    opt.samples = 1 << 16;
+    opt.seed = st.seed ^ 0x5bd1e995u;
+    const AlbedoEstimate a = estimate_albedo(stack, st.wi, opt);
+    d.delta_reflection = a.R_delta.mean;
+    d.delta_transmission = a.T_delta.mean;
     return d;
 }
 
@@ -94,65 +106,123 @@ void colour_map(double t, float out[3]) {
     for (int c = 0; c < 3; ++c) out[c] = float(stops[i][c] * (1 - f) + stops[i + 1][c] * f);
 }
 
-Image lobe_picture(const LobeData& d, const Vec3& wi, bool log, double decades, const std::string& title) {
-    const int res = d.resolution, margin = 12, label_h = 22, bar_w = 14, tick_w = 64;
-    const int W = margin + res + margin + res + margin + bar_w + tick_w, H = label_h + 14 + res + margin + 14;
+Image lobe_picture(const LobeData& d, const Vec3& wi, const LobeStyle& style, const std::string& title) {
+    const int res = d.resolution;
+    const int scale = res >= 96 ? 2 : 1;  // one text size for every label of the picture
+    const int line = 9 * scale, margin = 6 * scale;
+    // The hemispheres light leaves through: both when the stack transmits,
+    // else only wi's side.
+    std::vector<int> disks;
+    for (int h = 0; h < 2; ++h)
+        if (d.transmissive || (h == 0) == (wi.z >= 0)) disks.push_back(h);
+    const std::string tick_sample = "1.0E-10";
+    const int bar_w = 7 * scale, tick_w = text_width(tick_sample, scale) + 2 * scale;
+    // Each disk sits centred in a slot wide enough for its label.
+    const int slot = std::max(res, text_width("TRANSMISSION", scale));
+    const double vmax = style.false_colour ? d.max_value : d.max_channel;
+    const std::string info =
+        fmt::format("F COS MAX {:.2E} {}{}", vmax, style.log ? fmt::format("LOG {:g} DEC", style.decades) : "LINEAR",
+                    style.false_colour ? " MEAN" : "");
+    const double dr = d.delta_reflection.average(), dt = d.delta_transmission.average();
+    const std::string delta = dr > 0 || dt > 0 ? fmt::format("SPECULAR R {:.1f}% T {:.1f}% NOT SHOWN", 100 * dr, 100 * dt)
+                                               : std::string("NO SPECULAR LOBES");
+    const int W = std::max(margin + int(disks.size()) * (slot + margin) + bar_w + tick_w + margin,
+                           2 * margin + std::max(text_width(info, scale), text_width(delta, scale)));
+    const int top = margin + 2 * line + 2 * scale;
+    const int text_top = top + res + 4 * scale + 2 * scale;  // below the bar's last tick label
+    const int H = text_top + 2 * line + margin / 2;
     Image img(W, H);
     const float bg[3] = {0.12f, 0.12f, 0.13f}, white[3] = {0.92f, 0.92f, 0.92f}, grey[3] = {0.6f, 0.6f, 0.62f};
     for (int y = 0; y < H; ++y)
         for (int x = 0; x < W; ++x) std::copy(bg, bg + 3, img.at(x, y));
-    const double vmax = d.max_value > 0 ? d.max_value : 1.0;
-    auto normalised = [&](double v) {
+    const double peak = vmax > 0 ? vmax : 1.0;
+    auto brightness = [&](double v) {  // the scale: [0, 1]
         if (!(v > 0)) return 0.0;
-        if (!log) return v / vmax;
-        return 1 + std::log10(v / vmax) / decades;
+        if (!style.log) return std::min(v / peak, 1.0);
+        return std::clamp(1 + std::log10(v / peak) / style.decades, 0.0, 1.0);
     };
-    const int top = label_h + 14;
-    for (int h = 0; h < 2; ++h) {
-        const int ox = margin + h * (res + margin);
-        draw_text(img, ox + (res - text_width(h ? "TRANSMISSION" : "REFLECTION", 1)) / 2, label_h + 2,
-                  h ? "TRANSMISSION" : "REFLECTION", 1, grey);
+    // A pixel's display colour (sRGB-encoded, in [0, 1]).
+    auto shade = [&](const Spectrum& rgb, double mean, float out[3]) {
+        if (style.false_colour) return colour_map(brightness(mean), out);
+        const double m = std::max({rgb[0], rgb[1 % kChannels], rgb[2 % kChannels], 0.0});
+        double lin[3] = {0, 0, 0};
+        if (m > 0) {
+            if (style.log) {
+                // The hue of the pixel at the brightness of the scale.
+                const double b = brightness(m);
+                for (int c = 0; c < 3; ++c) lin[c] = std::max(rgb[std::size_t(c) % kChannels], 0.0) / m * b;
+            } else {
+                const double in[3] = {rgb[0] / peak, rgb[1 % kChannels] / peak, rgb[2 % kChannels] / peak};
+                apply_view(View{}, in, lin);
+            }
+        }
+        for (int c = 0; c < 3; ++c) out[c] = float(to_srgb8(lin[c])) / 255.0f;
+    };
+    for (std::size_t k = 0; k < disks.size(); ++k) {
+        const int h = disks[k], sx = margin + int(k) * (slot + margin), ox = sx + (slot - res) / 2;
+        const bool reflect = (h == 0) == (wi.z >= 0);
+        const char* label = reflect ? "REFLECTION" : "TRANSMISSION";
+        draw_text(img, sx + (slot - text_width(label, scale)) / 2, top - line, label, scale, grey);
         for (int py = 0; py < res; ++py)
             for (int px = 0; px < res; ++px) {
-                const double v = d.value[h][std::size_t(py) * std::size_t(res) + std::size_t(px)];
-                if (std::isnan(v)) continue;
-                colour_map(normalised(v), img.at(ox + px, top + py));
+                const std::size_t i = std::size_t(py) * std::size_t(res) + std::size_t(px);
+                if (std::isnan(d.value[h][i])) continue;
+                shade(d.rgb[h][i], d.value[h][i], img.at(ox + px, top + py));
             }
+        // Rings of equal theta (30 and 60 degrees): radius sqrt(1 - cos theta) of the equal-area map.
+        for (double theta : {30.0, 60.0}) {
+            const double r = std::sqrt(1 - std::cos(theta * kPi / 180)) * res / 2;
+            const int steps = int(8 * r) + 16;
+            for (int j = 0; j < steps; j += 3) {  // dotted
+                const double a = 2 * kPi * j / steps;
+                const int x = ox + int(std::lround(res / 2.0 + r * std::cos(a) - 0.5));
+                const int y = top + int(std::lround(res / 2.0 + r * std::sin(a) - 0.5));
+                if (x >= 0 && y >= 0 && x < W && y < H) std::copy(grey, grey + 3, img.at(x, y));
+            }
+        }
     }
-    // Mark the incident direction (and, for reflection, its mirror) with small crosses.
-    auto cross = [&](const Vec3& w, const float* col) {
+    // Mark the incident direction with a small cross where its disk is shown.
+    {
         int px, py, h;
-        lobe_direction_pixel(res, w, px, py, h);
-        const int cx = margin + h * (res + margin) + px, cy = top + py;
-        for (int k = -3; k <= 3; ++k)
-            for (const auto& [x, y] : {std::pair{cx + k, cy}, std::pair{cx, cy + k}})
-                if (x >= 0 && y >= 0 && x < W && y < H) std::copy(col, col + 3, img.at(x, y));
-    };
-    const float cyan[3] = {0.3f, 0.9f, 1.0f};
-    cross(wi, cyan);
-    // Colour bar with ticks.
-    const int bx = margin + 2 * (res + margin);
+        lobe_direction_pixel(res, wi, px, py, h);
+        const auto it = std::find(disks.begin(), disks.end(), h);
+        if (it != disks.end()) {
+            const int cx = margin + int(it - disks.begin()) * (slot + margin) + (slot - res) / 2 + px, cy = top + py;
+            const float cyan[3] = {0.3f, 0.9f, 1.0f};
+            for (int k = -3 * scale; k <= 3 * scale; ++k)
+                for (const auto& [x, y] : {std::pair{cx + k, cy}, std::pair{cx, cy + k}})
+                    if (x >= 0 && y >= 0 && x < W && y < H) std::copy(cyan, cyan + 3, img.at(x, y));
+        }
+    }
+    // The scale bar: grey for true colour (brightness), the colour map for false colour.
+    const int bx = margin + int(disks.size()) * (slot + margin);
     for (int y = 0; y < res; ++y) {
+        const double v = style.log ? peak * std::pow(10.0, -style.decades * y / (res - 1.0)) : peak * (1 - y / (res - 1.0));
         float c[3];
-        colour_map(1.0 - double(y) / (res - 1), c);
+        shade(Spectrum(v), v, c);
         for (int x = 0; x < bar_w; ++x) std::copy(c, c + 3, img.at(bx + x, top + y));
     }
-    const int ticks = log ? int(std::min(decades, 6.0)) : 4;
+    const int ticks = style.log ? int(std::min(style.decades, 6.0)) : 4;
     for (int i = 0; i <= ticks; ++i) {
         const double frac = double(i) / ticks;  // 0 at the top
-        const double v = log ? vmax * std::pow(10.0, -decades * frac) : vmax * (1 - frac);
+        const double v = style.log ? peak * std::pow(10.0, -style.decades * frac) : peak * (1 - frac);
         const int y = top + int(frac * (res - 1));
-        draw_text(img, bx + bar_w + 4, std::clamp(y - 3, 0, H - 7), fmt::format("{:.1E}", v), 1, white);
+        draw_text(img, bx + bar_w + 2 * scale, std::clamp(y - 3 * scale, 0, H - 7 * scale), fmt::format("{:.1E}", v),
+                  scale, white);
     }
-    // The title at double size when it fits, else at single size, shortened with "..." if still too long.
+    // The title, shortened with "..." when it does not fit.
     const int room = W - 2 * margin;
-    const int title_scale = text_width(title, 2) <= room ? 2 : 1;
     std::string shown = title;
-    while (text_width(shown, title_scale) > room && shown.size() > 3) shown = shown.substr(0, shown.size() - 4) + "...";
-    draw_text(img, margin, title_scale == 2 ? 4 : 8, shown, title_scale, white);
-    const std::string info = fmt::format("F COS  MAX {:.3E}  {}", d.max_value, log ? fmt::format("LOG {} DECADES", decades) : "LINEAR");
-    draw_text(img, margin, H - 11, info, 1, grey);
+    while (text_width(shown, scale) > room && shown.size() > 3) shown = shown.substr(0, shown.size() - 4) + "...";
+    draw_text(img, margin, margin, shown, scale, white);
+    draw_text(img, margin, text_top, info, scale, grey);
+    // The delta lobes, which the disks cannot show.
+    draw_text(img, margin, text_top + line, delta, scale, grey);
     return img;
+}
+
+Image lobe_picture(const LobeData& data, const Vec3& wi, bool log, double decades, const std::string& title) {
+    return lobe_picture(data, wi, LobeStyle{log, decades, true}, title);
 }
 
 }  // namespace strata::preview

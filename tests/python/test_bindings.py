@@ -79,6 +79,7 @@ def test_lobe_matches_cli(tmp_path):
     (j,) = cli_json_lines("lobe", SHEET, "--wi", "30", "-o", tmp_path / "l.png", "--res", res, "--spp", spp,
                           "--seed", 5, "--csv", tmp_path / "l.csv", "--json")
     assert d["max"] == j["max"] and d["method"] == j["method"]
+    assert d["delta_reflection"] == j["delta_reflection"] and d["delta_transmission"] == j["delta_transmission"]
     rows = list(csv.DictReader(open(tmp_path / "l.csv")))
     assert len(rows) == np.isfinite(d["value"]).sum() > 0
     for r in rows:

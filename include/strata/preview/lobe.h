@@ -29,9 +29,15 @@ struct LobeSettings {
 /// outside the disk hold NaN. value = channel mean of f |cos theta_o|.
 struct LobeData {
     int resolution = 0;
-    std::vector<double> value[2], stderr_[2];  ///< [0] reflection, [1] transmission
+    std::vector<double> value[2], stderr_[2];  ///< [0] the +z hemisphere, [1] the -z one
     std::vector<Spectrum> rgb[2];              ///< per channel, f |cos theta_o|
-    double max_value = 0;
+    double max_value = 0;                      ///< of value (the channel mean)
+    double max_channel = 0;                    ///< of rgb's largest channel
+    bool transmissive = false;                 ///< whether light leaves through the other side
+    /// The energy in delta lobes, which f and so the disks leave out: the
+    /// shares of the light from wi reflected and transmitted by fully
+    /// specular paths (estimate_albedo's R_delta, T_delta; 2^16 walks).
+    Spectrum delta_reflection{0.0}, delta_transmission{0.0};
 };
 
 /// Direction of disk pixel (px, py) of hemisphere h (0: +z, 1: -z); false outside the disk.
@@ -41,8 +47,22 @@ void lobe_direction_pixel(int resolution, const Vec3& wo, int& px, int& py, int&
 
 LobeData compute_lobe(const Stack& stack, const LobeSettings& settings);
 
-/// False colour picture of the data with labels, colour bar and the maximum.
-/// log: the bar spans `decades` decades below the maximum.
+struct LobeStyle {
+    bool log = true;        ///< logarithmic brightness, `decades` below the maximum; else linear
+    double decades = 4;
+    /// True colour (the default): each pixel's own RGB hue, its brightness
+    /// the largest channel on the scale, sRGB-encoded; the linear scale goes
+    /// through the Khronos PBR Neutral view (view.h). False colour: the
+    /// channel mean through colour_map.
+    bool false_colour = false;
+};
+
+/// The picture: one disk per hemisphere that light leaves through (the
+/// transmission disk only for stacks that transmit), rings at theta 30 and
+/// 60 degrees, a cross at wi, a scale bar, the maximum, and the delta lobes'
+/// energy as a figure. One text size throughout.
+Image lobe_picture(const LobeData& data, const Vec3& wi, const LobeStyle& style, const std::string& title);
+/// Round 1's call: false colour of the channel mean.
 Image lobe_picture(const LobeData& data, const Vec3& wi, bool log, double decades, const std::string& title);
 
 /// The false colour map (display RGB) at t in [0, 1].
