@@ -296,6 +296,7 @@ py::dict slice(const Material& m, double theta_i, double plane, double step, std
         for (const auto& name : methods) s.methods.push_back(m.method(name));
         points = preview::compute_slice(m.stack(), s);
     }
+    const preview::SliceDeltaLobes delta = preview::slice_delta_lobes(m.stack(), theta_i, seed);
     const std::size_t n = points.size();
     Array theta({py::ssize_t(n)}), value = spectra(n), err = spectra(n);
     py::array_t<bool> trans({py::ssize_t(n)});
@@ -315,6 +316,10 @@ py::dict slice(const Material& m, double theta_i, double plane, double step, std
     out["theta_o"] = theta;
     out["value"] = value;
     out["stderr"] = err;
+    const auto rgb3 = [](const Spectrum& x) { return std::vector<double>{x[0], x[1 % kChannels], x[2 % kChannels]}; };
+    out["delta_reflection"] = rgb3(delta.reflection);
+    out["delta_transmission"] = rgb3(delta.transmission);
+    out["delta_theta"] = py::make_tuple(delta.theta_reflection, delta.theta_transmission);
     return out;
 }
 

@@ -48,6 +48,17 @@ def draw(axes, series, label_prefix=None):
         ax.fill_between(t, lo, hi, color=line.get_color(), alpha=0.25, lw=0)
 
 
+def mark_delta(axes, reflection, transmission, at_reflection, at_transmission):
+    """The delta lobes a slice cannot show: a dashed line where each points,
+    labelled with the share of the light it carries (0..1)."""
+    for ax, energy, at in ((axes[0], reflection, at_reflection), (axes[1], transmission, at_transmission)):
+        if energy > 0 and at == at:  # at is NaN when nothing passes
+            ax.axvline(at, color="0.35", ls="--", lw=1)
+            ax.annotate(f"specular {100 * energy:.1f}%\n(delta lobe, not shown)", xy=(at, 0.97),
+                        xycoords=("data", "axes fraction"), ha="center", va="top", fontsize=7, color="0.25",
+                        bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="0.7", lw=0.5))
+
+
 def finish(fig, axes, log=False, title=None):
     for ax, name in zip(axes, ["reflection", "transmission"]):
         ax.set_title(name, fontsize=10)
@@ -76,10 +87,14 @@ def main():
     ap.add_argument("-o", "--output", required=True)
     ap.add_argument("--log", action="store_true", help="logarithmic value axis")
     ap.add_argument("--title", default=None)
+    ap.add_argument("--delta", nargs=4, type=float, metavar=("R", "T", "THETA_R", "THETA_T"),
+                    help="mark the delta lobes: their energies (0..1) and signed angles (NaN: none)")
     a = ap.parse_args()
     fig, axes = new_figure()
     for path in a.csv:
         draw(axes, read(path), os.path.splitext(os.path.basename(path))[0] if len(a.csv) > 1 else None)
+    if a.delta:
+        mark_delta(axes, *a.delta)
     finish(fig, axes, a.log, a.title)
     save(fig, a.output)
     return 0

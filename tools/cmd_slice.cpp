@@ -25,11 +25,11 @@ namespace strata::cli {
 
 namespace {
 struct SliceArgs {
-    std::string material, wi, plane = "0", csv, methods = "auto", plot, uv;
+    std::string material, wi, plane = "0", csv, methods = "auto", plot, uv, title;
     double step = 2;
     std::int64_t samples = 1 << 14;
     std::uint64_t seed = 1;
-    bool json = false;
+    bool json = false, log = false;
 };
 
 std::string shell_quote(const std::string& s) {
@@ -97,8 +97,14 @@ void run_slice(const SliceArgs& a) {
         // The source tree's script, or the installed copy once the tree is gone.
         std::string script = std::string(STRATA_SCRIPTS_DIR) + "/plot_slice.py";
         if (!std::ifstream(script)) script = std::string(STRATA_INSTALLED_SCRIPTS_DIR) + "/plot_slice.py";
-        const std::string cmd = "/usr/bin/python3 " + shell_quote(script) +
-                                " " + shell_quote(csv) + " -o " + shell_quote(a.plot);
+        // Titled with the material and the incidence, the delta lobes marked.
+        const preview::SliceDeltaLobes delta = preview::slice_delta_lobes(stack, theta_i, a.seed);
+        const std::string title = !a.title.empty() ? a.title
+                                  : fmt::format("{}, theta_i {:g} deg", stack.name().empty() ? a.material : stack.name(), theta_i);
+        const std::string cmd = fmt::format("/usr/bin/python3 {} {} -o {} --title {} --delta {:.6g} {:.6g} {:.6g} {:.6g}{}",
+                                            shell_quote(script), shell_quote(csv), shell_quote(a.plot), shell_quote(title),
+                                            delta.reflection.average(), delta.transmission.average(),
+                                            delta.theta_reflection, delta.theta_transmission, a.log ? " --log" : "");
         plotted = std::system(cmd.c_str()) == 0;
         if (a.csv.empty()) {
             std::remove(csv.c_str());
@@ -135,6 +141,8 @@ void register_slice(CLI::App& app) {
     cmd->add_option("--seed", a->seed, "Random seed")->capture_default_str();
     cmd->add_option("--uv", a->uv, "Evaluate a textured material at U,V");
     cmd->add_option("--plot", a->plot, "Also plot to this PNG with scripts/plot_slice.py");
+    cmd->add_flag("--log", a->log, "Plot on a logarithmic value axis");
+    cmd->add_option("--title", a->title, "Plot title (default: the material's name and theta_i)");
     cmd->add_flag("--json", a->json, "Print a JSON summary");
     cmd->callback([a] { run_slice(*a); });
 }

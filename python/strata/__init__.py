@@ -212,7 +212,9 @@ def slice(material, theta_i, plane=0.0, step=2.0, samples=1 << 14, method="auto"
     polar angle in degrees, ``plane`` its azimuth; ``method`` one name or a
     list. Returns a dict of arrays over the points: method (list of names),
     transmission (bool), theta_o (signed degrees; positive away from wi),
-    value and stderr (N, 3)."""
+    value and stderr (N, 3); and the delta lobes the slice cannot show:
+    delta_reflection, delta_transmission (their energy, RGB) and delta_theta
+    (their signed angles; NaN where nothing is transmitted)."""
     m = _material(material)
     methods = [method] if isinstance(method, str) else list(method)
     return _strata.slice(m, float(theta_i), float(plane), float(step), int(samples), methods, int(seed))
@@ -238,10 +240,11 @@ def angles(w):
 
 def plot_slice(data, output=None, log=False, title=None, label=None, axes=None):
     """Draw a slice() result as ``strata slice --plot`` does (reflection and
-    transmission halves, a +-2 standard error band). Draws into ``axes`` (two
+    transmission halves, a +-2 standard error band, the delta lobes marked
+    with their energy). Draws into ``axes`` (two
     matplotlib Axes) when given, else a new figure; saves to ``output`` when
     given. Returns the figure."""
-    from ._plot_slice import draw, finish, new_figure, save
+    from ._plot_slice import draw, finish, mark_delta, new_figure, save
 
     series = {}
     for name, trans, t, v, e in zip(data["method"], data["transmission"], data["theta_o"],
@@ -252,6 +255,9 @@ def plot_slice(data, output=None, log=False, title=None, label=None, axes=None):
         s[2].append(float(e))
     fig, axes = new_figure() if axes is None else (axes[0].figure, axes)
     draw(axes, series, label)
+    if "delta_theta" in data:
+        mark_delta(axes, float(_np.mean(data["delta_reflection"])), float(_np.mean(data["delta_transmission"])),
+                   *data["delta_theta"])
     finish(fig, axes, log, title)
     if output is not None:
         save(fig, output)

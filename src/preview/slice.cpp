@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "strata/constants.h"
 #include "strata/vector.h"
@@ -51,6 +52,24 @@ std::vector<SlicePoint> compute_slice(const Stack& stack, const SliceSettings& s
     }
     if (seconds) *seconds = time;
     return points;
+}
+
+SliceDeltaLobes slice_delta_lobes(const Stack& stack, double theta_i, std::uint64_t seed) {
+    SliceDeltaLobes d;
+    RunOptions opt;
+    opt.samples = 1 << 16;
+    opt.seed = seed ^ 0x5bd1e995u;
+    const AlbedoEstimate a = estimate_albedo(stack, direction_from_degrees(theta_i, 0), opt);
+    d.reflection = a.R_delta.mean;
+    d.transmission = a.T_delta.mean;
+    // Parallel interfaces: the exit angle depends on the exterior indices only.
+    const bool above = theta_i <= 90;
+    const double t = (above ? theta_i : 180 - theta_i) * kPi / 180;
+    const double n_in = above ? stack.top_ior() : stack.bottom_ior(), n_out = above ? stack.bottom_ior() : stack.top_ior();
+    const double s = n_in / n_out * std::sin(t);
+    d.theta_reflection = theta_i <= 90 ? theta_i : 180 - theta_i;
+    d.theta_transmission = s < 1 ? std::asin(s) * 180 / kPi : std::numeric_limits<double>::quiet_NaN();
+    return d;
 }
 
 }  // namespace strata::preview

@@ -262,5 +262,7 @@ def test_plot_slice_draws_the_cli_plot(tmp_path):
     left, right = fig.axes[:2]
     assert left.get_title() == "reflection" and right.get_title() == "transmission"
     assert left.get_yscale() == "log" and fig._suptitle.get_text() == "plastic"
-    (line,) = left.get_lines()
+    line, mark = left.get_lines()  # the slice, and the dashed line at the smooth coat's mirror direction
     np.testing.assert_allclose(line.get_ydata(), d["value"][~d["transmission"]].mean(axis=1))
+    assert mark.get_xdata()[0] == 30 and mark.get_linestyle() == "--"
+    assert d["delta_theta"][0] == 30 and 0.03 < d["delta_reflection"][0] < 0.05
