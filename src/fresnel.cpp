@@ -50,6 +50,35 @@ double ior_from_reflectance(double r) {
     return (1.0 + s) / (1.0 - s);
 }
 
+ComplexIor conductor_ior_from_artist(double r, double g) {
+    r = std::clamp(r, 0.0, 1.0);
+    g = std::clamp(g, 0.0, 1.0);
+    // At r = 1 both bounds degenerate (n_max = inf, k^2 = 0/0); the limit of
+    // every g is a reflectance of 1 at all angles, which eta = inf gives exactly.
+    if (r >= 1.0) return {std::numeric_limits<double>::infinity(), 0.0};
+    const double n_min = (1.0 - r) / (1.0 + r);
+    const double n_max = ior_from_reflectance(r);
+    const double n = g * n_min + (1.0 - g) * n_max;
+    // Gulbrandsen's k^2 = (r (n+1)^2 - (n-1)^2) / (1 - r), factored (with
+    // s = sqrt r, 1 - r = (1 - s)(1 + s) and r (n+1)^2 - (n-1)^2 =
+    // (1 - s)(n_max - n)(s (n+1) + n - 1)) so that it has no cancellation:
+    // k = 0 exactly at g = 0, where the difference form leaves ~1e-6.
+    const double s = std::sqrt(r);
+    const double k2 = g * (n_max - n_min) * (s * (n + 1.0) + n - 1.0) / (1.0 + s);
+    return {n, std::sqrt(std::max(0.0, k2))};
+}
+
+ArtistConductor artist_from_conductor_ior(double eta, double k) {
+    if (!(eta < std::numeric_limits<double>::infinity())) return {1.0, 1.0};
+    const double r = ((eta - 1) * (eta - 1) + k * k) / ((eta + 1) * (eta + 1) + k * k);
+    if (r >= 1.0) return {1.0, 1.0};
+    const double n_min = (1.0 - r) / (1.0 + r);
+    const double n_max = ior_from_reflectance(r);
+    // r = 0 is eta = 1, k = 0, where n_min = n_max: any g; say 1.
+    const double g = n_max > n_min ? (n_max - eta) / (n_max - n_min) : 1.0;
+    return {r, g};
+}
+
 std::optional<Vec3> refract(const Vec3& w, const Vec3& n, double eta) {
     const double cos_i = dot(n, w);
     const double sin2_i = std::max(0.0, 1.0 - cos_i * cos_i);

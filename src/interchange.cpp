@@ -110,8 +110,12 @@ PbrtMaterial to_pbrt(const StackDesc& desc, const PbrtExportOptions& options) {
             if (base.reflectance.max() >= 1.0)
                 throw ExportError(
                     "layers[2]: a perfect mirror given by reflectance 1 (pbrt-v4 needs a finite eta and k)");
-            eta = map(base.reflectance, ior_from_reflectance) * coat_eta;
-            k = Spectrum(0.0);
+            // The Gulbrandsen index against the slab (fresnel.h), times the coat's.
+            for (std::size_t c = 0; c < Spectrum::size(); ++c) {
+                const ComplexIor n = conductor_ior_from_artist(base.reflectance[c], base.edge_tint[c]);
+                eta[c] = n.eta * coat_eta;
+                k[c] = n.k * coat_eta;
+            }
         }
         m.parameters.push_back({"rgb", "conductor.eta", rgb(eta)});
         m.parameters.push_back({"rgb", "conductor.k", rgb(k)});

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -34,24 +35,16 @@ std::string join(const std::string& path, const std::string& key) { return path.
 
 bool is_number(const json& v) { return v.is_number() && !v.is_boolean(); }
 
+bool in_range(double x, double lo, double hi, bool lo_open, bool hi_open) {
+    return std::isfinite(x) && (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
+}
+
 double number_in(const json& v, const std::string& path, const std::string& expected, double lo, double hi,
                  bool lo_open = false, bool hi_open = false) {
     if (!is_number(v)) fail(path, "expected " + expected + ", got " + shown(v));
     const double x = v.get<double>();
-    const bool ok = std::isfinite(x) && (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
-    if (!ok) fail(path, "expected " + expected + ", got " + shown(v));
+    if (!in_range(x, lo, hi, lo_open, hi_open)) fail(path, "expected " + expected + ", got " + shown(v));
     return x;
-}
-
-Spectrum spectrum_in(const json& v, const std::string& path, const std::string& what, double lo, double hi,
-                     bool lo_open = false, bool hi_open = false) {
-    const std::string expected = what + " or an array of " + std::to_string(kChannels) + " such numbers";
-    if (is_number(v)) return Spectrum(number_in(v, path, expected, lo, hi, lo_open, hi_open));
-    if (!v.is_array() || v.size() != kChannels) fail(path, "expected " + expected + ", got " + shown(v));
-    Spectrum s;
-    for (std::size_t c = 0; c < kChannels; ++c)
-        s[c] = number_in(v[c], path + "[" + std::to_string(c) + "]", what, lo, hi, lo_open, hi_open);
-    return s;
 }
 
 void check_keys(const json& obj, const std::string& path, std::initializer_list<const char*> allowed) {
@@ -65,9 +58,97 @@ void check_keys(const json& obj, const std::string& path, std::initializer_list<
     }
 }
 
+constexpr const char* kColourForms = "a colour \"#rrggbb\" or {\"srgb\": [r, g, b]}";
+
+bool is_colour(const json& v) {
+    return (v.is_string() && v.get<std::string>().rfind('#', 0) == 0) || (v.is_object() && v.contains("srgb"));
+}
+
+// An artist's colour, sRGB-encoded: "#rrggbb" (hex bytes / 255) or
+// {"srgb": x or [r, g, b]} in [0, 1]; returned linear (srgb_to_linear).
+Spectrum colour_in(const json& v, const std::string& path) {
+    Spectrum s;
+    if (v.is_string()) {
+        const std::string text = v.get<std::string>();
+        if (text.size() != 1 + 2 * kChannels)
+            fail(path, fmt::format("expected a colour \"#rrggbb\" ({} hex digits after '#'), got {}", 2 * kChannels,
+                                   shown(v)));
+        for (std::size_t c = 0; c < kChannels; ++c) {
+            int byte = 0;
+            for (std::size_t i = 1 + 2 * c; i < 3 + 2 * c; ++i) {
+                const char ch = text[i];
+                const int digit = ch >= '0' && ch <= '9'   ? ch - '0'
+                                  : ch >= 'a' && ch <= 'f' ? ch - 'a' + 10
+                                  : ch >= 'A' && ch <= 'F' ? ch - 'A' + 10
+                                                           : -1;
+                if (digit < 0)
+                    fail(path, fmt::format("expected a colour \"#rrggbb\" of hex digits 0-9, a-f, got {} (bad digit '{}')",
+                                           shown(v), ch));
+                byte = 16 * byte + digit;
+            }
+            s[c] = srgb_to_linear(byte / 255.0);
+        }
+        return s;
+    }
+    check_keys(v, path, {"srgb"});
+    const json& e = v.at("srgb");
+    const std::string ep = join(path, "srgb");
+    const std::string what = "an sRGB-encoded value in [0, 1]";
+    if (is_number(e)) return Spectrum(srgb_to_linear(number_in(e, ep, what, 0, 1)));
+    if (!e.is_array() || e.size() != kChannels)
+        fail(ep, fmt::format("expected {} or an array of {} such values, got {}", what, kChannels, shown(e)));
+    for (std::size_t c = 0; c < kChannels; ++c)
+        s[c] = srgb_to_linear(number_in(e[c], ep + "[" + std::to_string(c) + "]", what, 0, 1));
+    return s;
+}
+
+Spectrum spectrum_in(const json& v, const std::string& path, const std::string& what, double lo, double hi,
+                     bool lo_open = false, bool hi_open = false) {
+    const std::string expected = what + " or an array of " + std::to_string(kChannels) + " such numbers";
+    if (is_colour(v)) {
+        const Spectrum s = colour_in(v, path);
+        for (std::size_t c = 0; c < kChannels; ++c)
+            if (!in_range(s[c], lo, hi, lo_open, hi_open))
+                fail(path, fmt::format("expected {}; the colour {} is {:.6g} in linear channel {}", what, shown(v), s[c], c));
+        return s;
+    }
+    if (v.is_string()) fail(path, "expected " + expected + ", or " + kColourForms + ", got " + shown(v));
+    if (is_number(v)) return Spectrum(number_in(v, path, expected, lo, hi, lo_open, hi_open));
+    if (!v.is_array() || v.size() != kChannels) fail(path, "expected " + expected + ", got " + shown(v));
+    Spectrum s;
+    for (std::size_t c = 0; c < kChannels; ++c)
+        s[c] = number_in(v[c], path + "[" + std::to_string(c) + "]", what, lo, hi, lo_open, hi_open);
+    return s;
+}
+
 const json* find(const json& obj, const char* key) {
     auto it = obj.find(key);
     return it == obj.end() ? nullptr : &*it;
+}
+
+// Named metals: absolute RGB eta, k integrated from measured spectra by
+// scripts/metals.py (sources and method: docs/material-format.md).
+struct NamedMetal {
+    const char* name;
+    double eta[3];
+    double k[3];
+};
+static_assert(kChannels == 3, "the named-metal table is RGB");
+constexpr NamedMetal kMetals[] = {
+#include "metals_table.inc"
+};
+
+std::string metal_names() {
+    std::string list;
+    for (const NamedMetal& m : kMetals) list += (list.empty() ? "" : ", ") + std::string(m.name);
+    return list;
+}
+
+const NamedMetal* find_metal(std::string name) {
+    if (name == "aluminum") name = "aluminium";  // the American spelling
+    for (const NamedMetal& m : kMetals)
+        if (name == m.name) return &m;
+    return nullptr;
 }
 
 // Where textured parameters go while parsing; null for parse_material(),
@@ -230,26 +311,52 @@ double number_param(const json& v, const std::string& path, TextureSink* sink, T
     return number_in(v, path, expected, lo, hi, lo_open, hi_open);
 }
 
+// `ior_below`: a dielectric's "ior" shorthand, the index of the medium below it.
 InterfaceDesc read_interface(const json& layer, const std::string& path, const std::string& type, TextureSink* sink,
-                             int index) {
+                             int index, std::optional<double>& ior_below) {
     InterfaceDesc d;
+    ior_below.reset();
     if (type == "dielectric") {
-        check_keys(layer, path, {"type", "roughness", "distribution", "shadowing"});
+        check_keys(layer, path, {"type", "ior", "roughness", "distribution", "shadowing"});
         d.kind = InterfaceDesc::Kind::Dielectric;
         read_microfacet(layer, path, d, sink, index);
+        if (find(layer, "ior")) ior_below = read_ior(layer, path, 1.0);
     } else if (type == "conductor") {
-        check_keys(layer, path, {"type", "eta", "k", "reflectance", "roughness", "distribution", "shadowing"});
+        check_keys(layer, path,
+                   {"type", "metal", "eta", "k", "reflectance", "edge_tint", "roughness", "distribution", "shadowing"});
         d.kind = InterfaceDesc::Kind::Conductor;
         read_microfacet(layer, path, d, sink, index);
+        const json* metal = find(layer, "metal");
         const json* eta = find(layer, "eta");
         const json* k = find(layer, "k");
         const json* refl = find(layer, "reflectance");
+        const json* tint = find(layer, "edge_tint");
+        if (metal) {
+            const std::string mp = join(path, "metal");
+            for (const char* other : {"eta", "k", "reflectance", "edge_tint"})
+                if (find(layer, other))
+                    fail(mp, fmt::format("give either \"metal\" or \"{}\", not both (a named metal sets eta and k)",
+                                         other));
+            if (!metal->is_string()) fail(mp, "expected a metal name (one of: " + metal_names() + "), got " + shown(*metal));
+            const NamedMetal* m = find_metal(metal->get<std::string>());
+            if (!m) fail(mp, "unknown metal " + shown(*metal) + " (expected one of: " + metal_names() + ")");
+            for (std::size_t c = 0; c < kChannels; ++c) {
+                d.eta[c] = m->eta[c];
+                d.k[c] = m->k[c];
+            }
+            return d;
+        }
         if (refl && (eta || k)) fail(path, "give either \"eta\" and \"k\" or \"reflectance\", not both");
+        if (tint && (eta || k))
+            fail(join(path, "edge_tint"), "applies to a conductor given by \"reflectance\", not by \"eta\" and \"k\"");
         if (refl || !(eta || k)) {
             d.conductor_from_reflectance = true;
             d.reflectance = refl ? spectrum_param(*refl, join(path, "reflectance"), sink, TexturedField::Reflectance,
                                                   index, "a number in [0, 1]", 0, 1)
                                  : Spectrum(1.0);
+            d.edge_tint = tint ? spectrum_param(*tint, join(path, "edge_tint"), sink, TexturedField::EdgeTint, index,
+                                                "a number in [0, 1]", 0, 1)
+                               : Spectrum(1.0);
         } else {
             d.eta = eta ? spectrum_param(*eta, join(path, "eta"), sink, TexturedField::Eta, index, "a number > 0", 0,
                                          1e3, true)
@@ -329,6 +436,12 @@ StackDesc parse_impl(const json& j, TextureSink* sink) {
     if (!layers->is_array() || layers->empty())
         fail("layers", "expected a non-empty array of layers, got " + shown(*layers));
     const std::size_t count = layers->size();
+    // Shorthand (docs/material-format.md): two interfaces in a row get a
+    // zero-thickness clear slab between them; a dielectric's "ior" is the
+    // index of the medium below it (the next slab, or the bottom exterior).
+    bool want_interface = true;
+    std::optional<double> ior_below;
+    std::string ior_below_path;
     for (std::size_t i = 0; i < count; ++i) {
         const std::string path = "layers[" + std::to_string(i) + "]";
         const json& layer = (*layers)[i];
@@ -337,25 +450,52 @@ StackDesc parse_impl(const json& j, TextureSink* sink) {
         if (!type) fail(join(path, "type"), "missing (expected \"dielectric\", \"conductor\", \"diffuse\" or \"medium\")");
         if (!type->is_string()) fail(join(path, "type"), "expected a string, got " + shown(*type));
         const std::string t = type->get<std::string>();
-        const bool want_interface = i % 2 == 0;
         if (!is_interface_type(t) && t != "medium")
             fail(join(path, "type"), "expected \"dielectric\", \"conductor\", \"diffuse\" or \"medium\", got " + shown(*type));
         if (want_interface && t == "medium")
             fail(path, "expected an interface (dielectric, conductor or diffuse) here, got a medium: layers alternate "
                        "interface, medium, interface, ...");
-        if (!want_interface && t != "medium")
-            fail(path, "expected a medium here, got a " + t + " interface: layers alternate interface, medium, interface, ...");
+        if (!want_interface && t != "medium") {
+            // Two interfaces in a row: the slab between them is
+            // {"type": "medium", "thickness": 0}, with the upper one's "ior".
+            Slab s;
+            s.thickness = 0;
+            s.ior = ior_below.value_or(s.ior);
+            desc.slabs.push_back(s);
+            ior_below.reset();
+            want_interface = true;
+        }
         if (want_interface) {
-            desc.interfaces.push_back(read_interface(layer, path, t, sink, int(desc.interfaces.size())));
+            desc.interfaces.push_back(read_interface(layer, path, t, sink, int(desc.interfaces.size()), ior_below));
+            ior_below_path = join(path, "ior");
             if ((t == "conductor" || t == "diffuse") && i + 1 != count)
                 fail(path, "an opaque " + t + " interface must be the last layer (nothing below it can be reached)");
         } else {
-            desc.slabs.push_back(read_medium(layer, path, i + 2 == count, sink, int(desc.slabs.size())));
+            Slab s = read_medium(layer, path, i + 2 == count, sink, int(desc.slabs.size()));
+            if (ior_below) {
+                if (const json* mi = find(layer, "ior"); mi && !(is_number(*mi) && s.ior == *ior_below))
+                    fail(ior_below_path,
+                         fmt::format("{} conflicts with {}.ior = {} (a dielectric's \"ior\" is the index of the medium "
+                                     "below it; give it once)",
+                                     *ior_below, path, shown(*mi)));
+                s.ior = *ior_below;
+                ior_below.reset();
+            }
+            desc.slabs.push_back(s);
         }
+        want_interface = !want_interface;
     }
-    if (count % 2 == 0)
+    if (want_interface)
         fail("layers[" + std::to_string(count - 1) + "]",
              "the stack must end with an interface (interface, medium, ..., interface), got a medium");
+    if (ior_below) {
+        // The last interface's "ior" is the bottom exterior's.
+        if (const json* b = find(j, "bottom"); b && b->contains("ior") && desc.bottom_ior != *ior_below)
+            fail(ior_below_path, fmt::format("{} conflicts with bottom.ior = {} (a dielectric's \"ior\" is the index "
+                                             "below it: here the bottom exterior's; give it once)",
+                                             *ior_below, desc.bottom_ior));
+        desc.bottom_ior = *ior_below;
+    }
     return desc;
 }
 
@@ -403,6 +543,7 @@ void MaterialTemplate::build(double u, double v, StackDesc& out) const {
             case TexturedField::Eta: out.interfaces[i].eta = val; break;
             case TexturedField::K: out.interfaces[i].k = val; break;
             case TexturedField::Reflectance: out.interfaces[i].reflectance = val; break;
+            case TexturedField::EdgeTint: out.interfaces[i].edge_tint = val; break;
             case TexturedField::Ior: out.slabs[i].ior = val[0]; break;
             case TexturedField::Thickness: out.slabs[i].thickness = val[0]; break;
             case TexturedField::SigmaT: out.slabs[i].sigma_t = val; break;
@@ -488,8 +629,13 @@ json material_to_json(const StackDesc& desc) {
             case InterfaceDesc::Kind::Conductor:
                 o["type"] = "conductor";
                 rough(d, o);
-                if (d.conductor_from_reflectance) o["reflectance"] = spec(d.reflectance);
-                else { o["eta"] = spec(d.eta); o["k"] = spec(d.k); }
+                if (d.conductor_from_reflectance) {
+                    o["reflectance"] = spec(d.reflectance);
+                    o["edge_tint"] = spec(d.edge_tint);
+                } else {
+                    o["eta"] = spec(d.eta);
+                    o["k"] = spec(d.k);
+                }
                 break;
             case InterfaceDesc::Kind::Diffuse: o["type"] = "diffuse"; o["reflectance"] = spec(d.reflectance); break;
         }

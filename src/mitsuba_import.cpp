@@ -81,8 +81,6 @@ double number_attribute(xml_node n, const char* attribute) {
     return *v;
 }
 
-double srgb_to_linear(double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); }
-
 // Mitsuba's named indices of refraction (src/bsdfs/ior.h), for intIOR,
 // extIOR and extEta given as strings.
 const std::map<std::string, double>& ior_table() {

@@ -53,8 +53,11 @@ void Stack::assign(const StackDesc& desc) {
             case InterfaceDesc::Kind::Conductor: {
                 Spectrum eta = d.eta / eta_above, k = d.k / eta_above;
                 if (d.conductor_from_reflectance) {
-                    eta = map(d.reflectance, ior_from_reflectance);
-                    k = Spectrum(0.0);
+                    for (std::size_t c = 0; c < Spectrum::size(); ++c) {
+                        const ComplexIor n = conductor_ior_from_artist(d.reflectance[c], d.edge_tint[c]);
+                        eta[c] = n.eta;
+                        k[c] = n.k;
+                    }
                 }
                 interfaces_.emplace_back(ConductorInterface(eta, k, make_distribution(d)));
                 break;
@@ -143,7 +146,8 @@ Spectrum Stack::transmittance(int slab_a, double z_a, int slab_b, double z_b, do
 bool operator==(const InterfaceDesc& a, const InterfaceDesc& b) {
     return a.kind == b.kind && a.distribution == b.distribution && a.shadowing == b.shadowing &&
            a.alpha_x == b.alpha_x && a.alpha_y == b.alpha_y && a.eta == b.eta && a.k == b.k &&
-           a.conductor_from_reflectance == b.conductor_from_reflectance && a.reflectance == b.reflectance;
+           a.conductor_from_reflectance == b.conductor_from_reflectance && a.reflectance == b.reflectance &&
+           a.edge_tint == b.edge_tint;
 }
 
 bool operator==(const Slab& a, const Slab& b) {
@@ -186,6 +190,7 @@ std::size_t hash_value(const StackDesc& d) {
         h.add(i.eta);
         h.add(i.k);
         h.add(i.reflectance);
+        h.add(i.edge_tint);
     }
     for (const Slab& k : d.slabs) {
         h.add(k.ior);

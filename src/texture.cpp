@@ -8,9 +8,9 @@
 
 namespace strata {
 
-namespace {
-
 double srgb_to_linear(double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); }
+
+namespace {
 
 double wrap01(double x) { return x - std::floor(x); }
 

@@ -68,5 +68,6 @@ void register_lobe(CLI::App& app);
 void register_slice(CLI::App& app);
 void register_export(CLI::App& app);
 void register_import(CLI::App& app);
+void register_normalize(CLI::App& app);
 
 }  // namespace strata::cli

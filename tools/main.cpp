@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
     strata::cli::register_slice(app);
     strata::cli::register_export(app);
     strata::cli::register_import(app);
+    strata::cli::register_normalize(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

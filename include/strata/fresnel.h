@@ -22,6 +22,24 @@ Spectrum fresnel_conductor(double cos_i, const Spectrum& eta, const Spectrum& k)
 /// Real IOR (k = 0) with the given normal-incidence reflectance; +inf for 1.
 double ior_from_reflectance(double r);
 
+/// A conductor's complex index eta + i k, relative to the medium above it.
+struct ComplexIor {
+    double eta = 1, k = 0;
+};
+/// An artist's conductor: normal-incidence reflectance and edge tint.
+struct ArtistConductor {
+    double reflectance = 1, edge_tint = 1;
+};
+/// Gulbrandsen, "Artist Friendly Metallic Fresnel", JCGT 3(4), 2014: the
+/// index whose Fresnel reflectance is r at normal incidence, with the edge
+/// tint g (both clamped to [0, 1]) choosing n between n_min = (1-r)/(1+r)
+/// (g = 1) and the k = 0 index n_max = (1+sqrt r)/(1-sqrt r) (g = 0), and
+/// k from r and n. r = 1 is the perfect mirror eta = +inf, k = 0 for any g.
+ComplexIor conductor_ior_from_artist(double r, double g);
+/// The inverse: r from the Fresnel formula at normal incidence, g from where
+/// eta lies between n_min and n_max (in [0, 1] for eta in that range).
+ArtistConductor artist_from_conductor_ior(double eta, double k);
+
 /// Refraction of w (pointing away from the surface, on the side of n) with
 /// eta = eta_transmitted / eta_incident. Empty on total internal reflection.
 std::optional<Vec3> refract(const Vec3& w, const Vec3& n, double eta);

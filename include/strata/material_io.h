@@ -36,12 +36,12 @@ StackDesc load_material(const std::string& path);
 // functions below accept them.
 
 /// The StackDesc field a texture drives.
-enum class TexturedField : std::uint8_t { Roughness, Eta, K, Reflectance, Ior, Thickness, SigmaT, Albedo, G };
+enum class TexturedField : std::uint8_t { Roughness, Eta, K, Reflectance, Ior, Thickness, SigmaT, Albedo, G, EdgeTint };
 
 struct TexturedParameter {
     std::string path;  ///< key path in the file, e.g. "layers[2].reflectance"
     TexturedField field = TexturedField::Reflectance;
-    int index = 0;     ///< interface index (roughness, eta, k, reflectance) or slab index
+    int index = 0;     ///< interface index (roughness, eta, k, reflectance, edge tint) or slab index
     bool scalar = false;  ///< a scalar field takes the mean of the texture's channels
     Texture texture;
 };
@@ -65,7 +65,9 @@ MaterialTemplate parse_material_template_text(const std::string& text, const std
 /// Image paths are relative to the material file's folder.
 MaterialTemplate load_material_template(const std::string& path);
 
-/// The JSON a StackDesc round-trips through.
+/// The JSON a StackDesc round-trips through: the canonical form, every
+/// shorthand expanded (layers alternate, each slab has its own "ior", a named
+/// metal is its eta and k) and every colour written as its linear values.
 nlohmann::json material_to_json(const StackDesc& desc);
 
 }  // namespace strata

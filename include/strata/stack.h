@@ -18,11 +18,14 @@ struct InterfaceDesc {
     Distribution distribution = Distribution::GGX;
     Shadowing shadowing = Shadowing::HeightCorrelated;
     double alpha_x = 0, alpha_y = 0;
-    // Conductor: absolute complex IOR, or a normal-incidence reflectance.
+    // Conductor: absolute complex IOR, or a normal-incidence reflectance and
+    // edge tint (Gulbrandsen 2014, relative to the medium above: fresnel.h).
     Spectrum eta{1.0}, k{0.0};
     bool conductor_from_reflectance = false;
     // Conductor (with conductor_from_reflectance) and diffuse.
     Spectrum reflectance{1.0};
+    // Conductor with conductor_from_reflectance only.
+    Spectrum edge_tint{1.0};
 };
 
 /// Everything needed to build a Stack; what a material file describes.

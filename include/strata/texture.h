@@ -12,6 +12,12 @@
 
 namespace strata {
 
+/// The sRGB transfer function's decode (IEC 61966-2-1), an encoded value in
+/// [0, 1] to linear: c <= 0.04045 ? c / 12.92 : ((c + 0.055) / 1.055)^2.4.
+/// The one used for PNG textures, "#rrggbb" and {"srgb": ...} material
+/// colours, and Mitsuba's srgb values.
+double srgb_to_linear(double c);
+
 /// Linear RGB pixels, row 0 at the top (v = 0).
 struct TextureImage {
     int width = 0, height = 0;

@@ -1,8 +1,10 @@
 // One-interface stacks against the independent microfacet reference: the
 // estimator's value of a lone interface is its BSDF (no walk, no noise), so
 // the comparison is to round-off.
+#include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -141,20 +143,40 @@ TEST(ClosedFormInterface, RoughConductorMatchesCookTorrance) {
     EXPECT_GT(nonzero, 80);
 }
 
-TEST(ClosedFormInterface, ConductorFromReflectanceUsesTheMatchingRealIndex) {
+// Gulbrandsen 2014 ("Artist Friendly Metallic Fresnel", JCGT 3(4), eqs. for
+// n(r, g) and k(r, n)), written here independently of src/fresnel.cpp.
+std::pair<double, double> gulbrandsen_nk(double r, double g) {
+    const double n_min = (1 - r) / (1 + r);
+    const double n_max = (1 + std::sqrt(r)) / (1 - std::sqrt(r));
+    const double n = g * n_min + (1 - g) * n_max;
+    const double k2 = (r * (n + 1) * (n + 1) - (n - 1) * (n - 1)) / (1 - r);
+    return {n, std::sqrt(std::max(0.0, k2))};
+}
+
+TEST(ClosedFormInterface, ConductorFromReflectanceUsesGulbrandsensIndex) {
+    // A reflectance conductor maps (r, edge tint g) through Gulbrandsen's
+    // formulas; the default edge tint is 1. (Before edge tints it was the
+    // k = 0 index (1 + sqrt r) / (1 - sqrt r), which edge_tint 0 still gives.)
     const Spectrum r0{0.9, 0.5, 0.04};
     const Rough r{"ggx", "height-correlated", 0.25, 0.25};
-    const json layer = {{"type", "conductor"}, {"reflectance", {r0[0], r0[1], r0[2]}}, {"roughness", 0.25}};
-    const Stack stack = one_interface(layer, 1.0, 1.0);
-    for (const Pair& p : {pair_deg(30, 0, 50, 120), pair_deg(70, 10, 65, 200), pair_deg(5, 0, 5, 180)}) {
-        Spectrum f;
-        for (std::size_t c = 0; c < 3; ++c) {
-            const double n = (1 + std::sqrt(r0[c])) / (1 - std::sqrt(r0[c]));
-            // Sanity of the reference itself: normal-incidence reflectance of that index is r0.
-            ASSERT_NEAR(ref::fresnel_conductor_exact(1.0, n, 0.0), r0[c], 1e-12);
-            f[c] = ref::conductor_brdf(surface_of(r), n, 0.0, p.wi, p.wo);
+    for (const double g : {-1.0, 1.0, 0.0, 0.6}) {  // -1: the key left out
+        json layer = {{"type", "conductor"}, {"reflectance", {r0[0], r0[1], r0[2]}}, {"roughness", 0.25}};
+        if (g >= 0) layer["edge_tint"] = g;
+        const Stack stack = one_interface(layer, 1.0, 1.0);
+        for (const Pair& p : {pair_deg(30, 0, 50, 120), pair_deg(70, 10, 65, 200), pair_deg(5, 0, 5, 180)}) {
+            Spectrum f;
+            for (std::size_t c = 0; c < 3; ++c) {
+                const auto [n, k] = gulbrandsen_nk(r0[c], g < 0 ? 1.0 : g);
+                if (g == 0) {
+                    ASSERT_NEAR(n, (1 + std::sqrt(r0[c])) / (1 - std::sqrt(r0[c])), 1e-12);
+                    ASSERT_NEAR(k, 0.0, 1e-5);  // the difference form's round-off (sqrt of ~1e-12)
+                }
+                // Sanity of the reference itself: normal-incidence reflectance of that index is r0.
+                ASSERT_NEAR(ref::fresnel_conductor_exact(1.0, n, k), r0[c], 1e-12);
+                f[c] = ref::conductor_brdf(surface_of(r), n, k, p.wi, p.wo);
+            }
+            expect_eval(stack, p, f, "conductor from reflectance, edge tint " + std::to_string(g));
         }
-        expect_eval(stack, p, f, "conductor from reflectance");
     }
 }
 

@@ -133,12 +133,14 @@ TEST(ExportPbrt, AnisotropyRelativeIndicesReflectanceAndWalkSettings) {
     EXPECT_DOUBLE_EQ(value("conductor.uroughness"), 0.05);
     EXPECT_DOUBLE_EQ(value("conductor.vroughness"), 0.3);
     EXPECT_DOUBLE_EQ(value("interface.eta"), 1.5 / 1.25);
-    // Reflectance 0.5 against the slab: relative index (1 + sqrt R) / (1 - sqrt R), k = 0; pbrt divides
-    // the conductor's eta by the coat's, so it is given times the coat's relative index.
-    const double s = std::sqrt(0.5);
+    // Reflectance 0.5 against the slab, default edge tint 1: Gulbrandsen's relative index n = (1 - R) / (1 + R),
+    // k^2 = (R (n+1)^2 - (n-1)^2) / (1 - R); pbrt divides the conductor's eta and k by the coat's, so they are
+    // given times the coat's relative index.
+    const double n = (1 - 0.5) / (1 + 0.5);
+    const double k = std::sqrt((0.5 * (n + 1) * (n + 1) - (n - 1) * (n - 1)) / (1 - 0.5));
     for (std::size_t c = 0; c < 3; ++c) {
-        EXPECT_NEAR(value("conductor.eta", c), (1 + s) / (1 - s) * (1.5 / 1.25), 1e-12);
-        EXPECT_EQ(value("conductor.k", c), 0.0);
+        EXPECT_NEAR(value("conductor.eta", c), n * (1.5 / 1.25), 1e-12);
+        EXPECT_NEAR(value("conductor.k", c), k * (1.5 / 1.25), 1e-12);
     }
     EXPECT_DOUBLE_EQ(value("thickness"), 0.5);
     EXPECT_DOUBLE_EQ(value("albedo", 2), 0.7);
