@@ -10,6 +10,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "strata/estimators.h"
+
 namespace strata {
 
 using nlohmann::json;
@@ -365,9 +367,11 @@ InterfaceDesc read_interface(const json& layer, const std::string& path, const s
                     : Spectrum(0.0);
         }
     } else {
-        check_keys(layer, path, {"type", "reflectance"});
+        check_keys(layer, path, {"type", "reflectance", "target_albedo"});
         d.kind = InterfaceDesc::Kind::Diffuse;
         const json* refl = find(layer, "reflectance");
+        if (refl && find(layer, "target_albedo"))
+            fail(join(path, "target_albedo"), "give either \"reflectance\" or \"target_albedo\" (which solves for it), not both");
         d.reflectance = refl ? spectrum_param(*refl, join(path, "reflectance"), sink, TexturedField::Reflectance,
                                               index, "a number in [0, 1]", 0, 1)
                              : Spectrum(0.5);
@@ -376,7 +380,9 @@ InterfaceDesc read_interface(const json& layer, const std::string& path, const s
 }
 
 Slab read_medium(const json& layer, const std::string& path, bool last_medium, TextureSink* sink, int index) {
-    check_keys(layer, path, {"type", "ior", "thickness", "sigma_t", "albedo", "g"});
+    check_keys(layer, path, {"type", "ior", "thickness", "sigma_t", "albedo", "g", "target_albedo"});
+    if (find(layer, "albedo") && find(layer, "target_albedo"))
+        fail(join(path, "target_albedo"), "give either \"albedo\" or \"target_albedo\" (which solves for it), not both");
     Slab s;
     if (const json* v = find(layer, "ior"); v && is_texture_object(*v))
         s.ior = number_param(*v, join(path, "ior"), sink, TexturedField::Ior, index, "a number > 0", 0, 1e3, true);
@@ -418,7 +424,51 @@ int max_nesting(const std::string& text) {
     return deepest;
 }
 
-StackDesc parse_impl(const json& j, TextureSink* sink) {
+// "target_albedo" (docs/material-format.md): the diffuse base's reflectance
+// or a slab's single-scattering albedo that makes the stack's reflected
+// fraction at normal incidence (estimate_albedo's R, fixed seed) equal the
+// target, per channel by bisection on [0, 1] (R grows with either).
+struct AlbedoTarget {
+    std::string path;
+    bool slab = false;
+    std::size_t index = 0;
+    Spectrum target;
+};
+
+constexpr std::uint64_t kTargetSamples = 1 << 14;
+constexpr std::uint64_t kTargetSeed = 0x7a26e7;
+constexpr int kTargetIterations = 12;  // 2^-12 in the parameter: below the estimate's noise
+
+AlbedoSolve solve_albedo_target(StackDesc& desc, const AlbedoTarget& t) {
+    Spectrum& param = t.slab ? desc.slabs[t.index].albedo : desc.interfaces[t.index].reflectance;
+    RunOptions opt;
+    opt.samples = kTargetSamples;
+    opt.seed = kTargetSeed;
+    const auto albedo_at = [&](const Spectrum& p) {
+        param = p;
+        return estimate_albedo(Stack(desc), Vec3(0, 0, 1), opt).R;
+    };
+    const Estimate lo_e = albedo_at(Spectrum(0.0)), hi_e = albedo_at(Spectrum(1.0));
+    const char* name = t.slab ? "albedo" : "reflectance";
+    for (std::size_t c = 0; c < kChannels; ++c) {
+        const double lo = lo_e.mean[c] - 4 * lo_e.stderr_[c], hi = hi_e.mean[c] + 4 * hi_e.stderr_[c];
+        if (t.target[c] < lo - 1e-3 || t.target[c] > hi + 1e-3)
+            fail(t.path, fmt::format("{:.4g} in channel {} is out of reach: with {} from 0 to 1 the stack's albedo at "
+                                     "normal incidence goes from {:.4g} to {:.4g}",
+                                     t.target[c], c, name, lo_e.mean[c], hi_e.mean[c]));
+    }
+    Spectrum lo(0.0), hi(1.0);
+    for (int it = 0; it < kTargetIterations; ++it) {
+        const Spectrum mid = 0.5 * (lo + hi);
+        const Estimate e = albedo_at(mid);
+        for (std::size_t c = 0; c < kChannels; ++c) (e.mean[c] < t.target[c] ? lo[c] : hi[c]) = mid[c];
+    }
+    const Spectrum value = 0.5 * (lo + hi);
+    const Estimate e = albedo_at(value);
+    return {t.path, name, t.target, value, e.mean, e.stderr_};
+}
+
+StackDesc parse_impl(const json& j, TextureSink* sink, std::vector<AlbedoSolve>* solves) {
     if (!j.is_object()) fail("", "a material must be a JSON object with a \"layers\" array, got " + shown(j));
     check_keys(j, "", {"name", "description", "top", "bottom", "layers"});
     StackDesc desc;
@@ -440,6 +490,7 @@ StackDesc parse_impl(const json& j, TextureSink* sink) {
     // zero-thickness clear slab between them; a dielectric's "ior" is the
     // index of the medium below it (the next slab, or the bottom exterior).
     bool want_interface = true;
+    std::optional<AlbedoTarget> target;
     std::optional<double> ior_below;
     std::string ior_below_path;
     for (std::size_t i = 0; i < count; ++i) {
@@ -483,6 +534,14 @@ StackDesc parse_impl(const json& j, TextureSink* sink) {
             }
             desc.slabs.push_back(s);
         }
+        if (const json* ta = find(layer, "target_albedo")) {  // the readers accepted it: a diffuse base or a slab
+            const std::string tp = join(path, "target_albedo");
+            if (target)
+                fail(tp, "only one target_albedo per material (" + target->path + " has one; the solves would interact)");
+            target = AlbedoTarget{tp, !want_interface,
+                                  want_interface ? desc.interfaces.size() - 1 : desc.slabs.size() - 1,
+                                  spectrum_in(*ta, tp, "a number in [0, 1]", 0, 1)};
+        }
         want_interface = !want_interface;
     }
     if (want_interface)
@@ -495,6 +554,14 @@ StackDesc parse_impl(const json& j, TextureSink* sink) {
                                              "below it: here the bottom exterior's; give it once)",
                                              *ior_below, desc.bottom_ior));
         desc.bottom_ior = *ior_below;
+    }
+    if (target) {
+        if (target->slab && desc.slabs[target->index].clear())
+            fail(target->path, "a clear slab (sigma_t 0) scatters nothing: its albedo cannot change the stack's");
+        if (sink && sink->tmpl && !sink->tmpl->textures.empty())
+            fail(target->path, "cannot be combined with textured parameters (the solve is for one stack)");
+        AlbedoSolve solve = solve_albedo_target(desc, *target);
+        if (solves) solves->push_back(std::move(solve));
     }
     return desc;
 }
@@ -512,12 +579,13 @@ json parse_json_text(const std::string& text, const std::string& source) {
 
 }  // namespace
 
-StackDesc parse_material(const json& j) { return parse_impl(j, nullptr); }
+StackDesc parse_material(const json& j) { return parse_impl(j, nullptr, nullptr); }
+StackDesc parse_material(const json& j, std::vector<AlbedoSolve>* solves) { return parse_impl(j, nullptr, solves); }
 
 MaterialTemplate parse_material_template(const json& j, const std::string& base_dir) {
     MaterialTemplate t;
     TextureSink sink{&t, base_dir};
-    t.base = parse_impl(j, &sink);
+    t.base = parse_impl(j, &sink, nullptr);
     // The centre values validate the structure; each texture's range was checked on its own.
     return t;
 }
@@ -560,6 +628,10 @@ StackDesc MaterialTemplate::at(double u, double v) const {
 }
 
 StackDesc parse_material_text(const std::string& text, const std::string& source) {
+    return parse_material_text(text, source, nullptr);
+}
+
+StackDesc parse_material_text(const std::string& text, const std::string& source, std::vector<AlbedoSolve>* solves) {
     if (text.find_first_not_of(" \t\r\n") == std::string::npos) fail(source, "the material file is empty");
     if (max_nesting(text) > kMaxNesting)
         fail(source, "JSON nested deeper than " + std::to_string(kMaxNesting) + " levels; not a material file");
@@ -570,7 +642,7 @@ StackDesc parse_material_text(const std::string& text, const std::string& source
         fail(source, std::string("not valid JSON: ") + e.what());
     }
     try {
-        return parse_material(j);
+        return parse_material(j, solves);
     } catch (const MaterialError& e) {
         throw MaterialError(source + ": " + e.what());
     }
@@ -597,7 +669,10 @@ std::string read_material_file(const std::string& path) {
 }
 }  // namespace
 
-StackDesc load_material(const std::string& path) { return parse_material_text(read_material_file(path), path); }
+StackDesc load_material(const std::string& path) { return load_material(path, nullptr); }
+StackDesc load_material(const std::string& path, std::vector<AlbedoSolve>* solves) {
+    return parse_material_text(read_material_file(path), path, solves);
+}
 
 MaterialTemplate load_material_template(const std::string& path) {
     const std::string dir = std::filesystem::path(path).parent_path().string();

@@ -1,6 +1,9 @@
 // strata normalize: a material's canonical form, every shorthand expanded.
 #include <cstdio>
 #include <memory>
+#include <vector>
+
+#include <fmt/format.h>
 
 #include "cli_common.h"
 #include "strata/material_io.h"
@@ -16,11 +19,21 @@ struct NormalizeArgs {
 void run_normalize(const NormalizeArgs& a) {
     // The canonical form is what material_to_json writes: the loader's
     // StackDesc, so it loads back to the same description.
-    const nlohmann::json canonical = material_to_json(load_material(a.material));
+    std::vector<AlbedoSolve> solves;
+    const nlohmann::json canonical = material_to_json(load_material(a.material, &solves));
     if (a.json) {
-        std::puts(nlohmann::json{{"material", canonical}}.dump().c_str());
+        nlohmann::json out = {{"material", canonical}};
+        for (const AlbedoSolve& s : solves) {
+            out["target_albedo_residual"] = to_json(s.achieved - s.target);
+            out["target_albedo_stderr"] = to_json(s.stderr_);
+        }
+        std::puts(out.dump().c_str());
         return;
     }
+    for (const AlbedoSolve& s : solves)
+        fmt::print(stderr, "strata: note: {}: {} solved to {}: albedo {} (target {}, residual {}, stderr {})\n", s.path,
+                   s.parameter, format_spectrum(s.value), format_spectrum(s.achieved), format_spectrum(s.target),
+                   format_spectrum(s.achieved - s.target), format_spectrum(s.stderr_));
     std::puts(canonical.dump(2).c_str());
 }
 }  // namespace

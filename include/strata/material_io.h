@@ -21,6 +21,14 @@ public:
     using std::runtime_error::runtime_error;
 };
 
+/// A parameter solved for a "target_albedo" (docs/material-format.md).
+struct AlbedoSolve {
+    std::string path;       ///< the key, e.g. "layers[2].target_albedo"
+    std::string parameter;  ///< what was solved: "reflectance" (diffuse base) or "albedo" (slab)
+    Spectrum target, value;
+    Spectrum achieved, stderr_;  ///< the solved stack's albedo at normal incidence (fixed seed) and its error
+};
+
 /// Parse and validate a material description. Throws MaterialError.
 StackDesc parse_material(const nlohmann::json& j);
 /// Parse JSON text (syntax errors are reported with their position).
@@ -28,6 +36,10 @@ StackDesc parse_material_text(const std::string& text, const std::string& source
 /// Read a file: missing, unreadable, directory, oversized and non-JSON files
 /// are all MaterialErrors naming the file.
 StackDesc load_material(const std::string& path);
+/// The same, appending what a "target_albedo" solved (if any) to `solves`.
+StackDesc parse_material(const nlohmann::json& j, std::vector<AlbedoSolve>* solves);
+StackDesc parse_material_text(const std::string& text, const std::string& source, std::vector<AlbedoSolve>* solves);
+StackDesc load_material(const std::string& path, std::vector<AlbedoSolve>* solves);
 
 // --- Textured (spatially varying) materials -------------------------------
 // Any scalar or RGB parameter may be {"texture": "file.png", ...},

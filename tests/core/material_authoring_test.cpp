@@ -10,6 +10,7 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <sys/wait.h>
 
@@ -326,6 +327,15 @@ TEST(Normalize, PrintsTheCanonicalFormWhichLoadsToTheSameStack) {
     const std::string one_line = run_cli("normalize '" + file.string() + "' --json", status);
     ASSERT_EQ(status, 0);
     EXPECT_EQ(json::parse(one_line)["material"], canonical);
+    // A solved target albedo: its residual in --json; the canonical form holds the solved value.
+    std::ofstream(file) << R"({"layers": [{"type": "dielectric", "roughness": 0.3}, {"type": "diffuse", "target_albedo": 0.4}]})";
+    const json solved = json::parse(run_cli("normalize '" + file.string() + "' --json", status));
+    ASSERT_EQ(status, 0);
+    ASSERT_TRUE(solved.contains("target_albedo_residual")) << solved;
+    ASSERT_TRUE(solved.contains("target_albedo_stderr")) << solved;
+    EXPECT_LT(std::abs(solved["target_albedo_residual"][0].get<double>()), 0.01);
+    EXPECT_FALSE(solved["material"]["layers"][2].contains("target_albedo"));
+    EXPECT_EQ(parse_material(solved["material"]), load_material(file.string()));
     // A bad material is exit 1, a usage error 2.
     std::ofstream(file) << R"({"layers": [{"type": "conductor", "metal": "mithril"}]})";
     run_cli("normalize '" + file.string() + "'", status);
@@ -333,4 +343,62 @@ TEST(Normalize, PrintsTheCanonicalFormWhichLoadsToTheSameStack) {
     run_cli("normalize", status);
     EXPECT_EQ(WEXITSTATUS(status), 2);
     std::filesystem::remove(file);
+}
+
+// --- Target albedo --------------------------------------------------------
+
+TEST(TargetAlbedo, TheSolvedStackHitsTheTarget) {
+    const Spectrum target{0.2, 0.35, 0.5};
+    const json base = json::parse(R"({"layers": [
+        {"type": "dielectric", "roughness": 0.2},
+        {"type": "medium", "ior": 1.5, "thickness": 1, "sigma_t": 0.3, "albedo": 0.8, "g": 0.3},
+        {"type": "diffuse", "target_albedo": [0.2, 0.35, 0.5]}]})");
+    json slab = base;
+    slab["layers"][1] = {{"type", "medium"}, {"sigma_t", 3}, {"g", 0.3}, {"target_albedo", {0.12, 0.2, 0.3}}};
+    slab["layers"][2] = {{"type", "diffuse"}, {"reflectance", 0.3}};
+    struct Case {
+        json material;
+        Spectrum target;
+        const char* parameter;
+    };
+    for (const Case& c : {Case{base, target, "reflectance"}, Case{slab, {0.12, 0.2, 0.3}, "albedo"}}) {
+        std::vector<AlbedoSolve> solves;
+        const StackDesc d = parse_material(c.material, &solves);
+        ASSERT_EQ(solves.size(), 1u);
+        EXPECT_EQ(solves[0].parameter, c.parameter);
+        EXPECT_EQ(solves[0].target, c.target);
+        // The solved parameter is in the description (and so in the canonical form).
+        EXPECT_EQ(std::string(c.parameter) == "albedo" ? d.slabs[0].albedo : d.interfaces[1].reflectance,
+                  solves[0].value);
+        // An independent estimate (another seed, more samples) agrees within 4 sigma + 1%.
+        RunOptions opt;
+        opt.samples = 1 << 17;
+        opt.seed = 4242;
+        const Estimate e = estimate_albedo(Stack(d), Vec3(0, 0, 1), opt).R;
+        for (std::size_t ch = 0; ch < 3; ++ch) {
+            EXPECT_NEAR(e.mean[ch], c.target[ch], 4 * e.stderr_[ch] + 0.01 * c.target[ch]) << c.parameter << " " << ch;
+            EXPECT_NEAR(solves[0].achieved[ch] - solves[0].target[ch], 0.0, 4 * solves[0].stderr_[ch] + 1e-3);
+        }
+        // Without the report, the same description.
+        EXPECT_EQ(parse_material(c.material), d);
+    }
+}
+
+TEST(TargetAlbedo, ConflictsAndUnreachableTargetsAreErrorsAtTheKeyPath) {
+    const auto msg_of = [](const char* text) { return message_of(json::parse(text)); };
+    std::string msg = msg_of(R"({"layers": [{"type": "diffuse", "reflectance": 0.5, "target_albedo": 0.3}]})");
+    EXPECT_EQ(msg.rfind("layers[0].target_albedo: give either \"reflectance\" or \"target_albedo\"", 0), 0u) << msg;
+    msg = msg_of(R"({"layers": [{"type": "dielectric"}, {"type": "medium", "albedo": 0.5, "target_albedo": 0.3},
+        {"type": "diffuse"}]})");
+    EXPECT_EQ(msg.rfind("layers[1].target_albedo: give either \"albedo\" or \"target_albedo\"", 0), 0u) << msg;
+    msg = msg_of(R"({"layers": [{"type": "dielectric"}, {"type": "medium", "target_albedo": 0.3}, {"type": "diffuse"}]})");
+    EXPECT_EQ(msg.rfind("layers[1].target_albedo: a clear slab", 0), 0u) << msg;
+    msg = msg_of(R"({"layers": [{"type": "dielectric", "target_albedo": 0.3}, {"type": "diffuse"}]})");
+    EXPECT_EQ(msg.rfind("layers[0].target_albedo: unknown key", 0), 0u) << msg;
+    // A smooth coat reflects 4% whatever is below it: 0.01 cannot be reached.
+    msg = msg_of(R"({"layers": [{"type": "dielectric"}, {"type": "diffuse", "target_albedo": 0.01}]})");
+    EXPECT_EQ(msg.rfind("layers[1].target_albedo: 0.01 in channel 0 is out of reach", 0), 0u) << msg;
+    msg = msg_of(R"({"layers": [{"type": "dielectric"}, {"type": "medium", "sigma_t": 1, "target_albedo": 0.3},
+        {"type": "diffuse", "target_albedo": 0.2}]})");
+    EXPECT_EQ(msg.rfind("layers[2].target_albedo: only one target_albedo per material", 0), 0u) << msg;
 }
