@@ -4,10 +4,13 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
+
+#include "strata/estimators.h"
 
 namespace strata {
 
@@ -34,24 +37,16 @@ std::string join(const std::string& path, const std::string& key) { return path.
 
 bool is_number(const json& v) { return v.is_number() && !v.is_boolean(); }
 
+bool in_range(double x, double lo, double hi, bool lo_open, bool hi_open) {
+    return std::isfinite(x) && (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
+}
+
 double number_in(const json& v, const std::string& path, const std::string& expected, double lo, double hi,
                  bool lo_open = false, bool hi_open = false) {
     if (!is_number(v)) fail(path, "expected " + expected + ", got " + shown(v));
     const double x = v.get<double>();
-    const bool ok = std::isfinite(x) && (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
-    if (!ok) fail(path, "expected " + expected + ", got " + shown(v));
+    if (!in_range(x, lo, hi, lo_open, hi_open)) fail(path, "expected " + expected + ", got " + shown(v));
     return x;
-}
-
-Spectrum spectrum_in(const json& v, const std::string& path, const std::string& what, double lo, double hi,
-                     bool lo_open = false, bool hi_open = false) {
-    const std::string expected = what + " or an array of " + std::to_string(kChannels) + " such numbers";
-    if (is_number(v)) return Spectrum(number_in(v, path, expected, lo, hi, lo_open, hi_open));
-    if (!v.is_array() || v.size() != kChannels) fail(path, "expected " + expected + ", got " + shown(v));
-    Spectrum s;
-    for (std::size_t c = 0; c < kChannels; ++c)
-        s[c] = number_in(v[c], path + "[" + std::to_string(c) + "]", what, lo, hi, lo_open, hi_open);
-    return s;
 }
 
 void check_keys(const json& obj, const std::string& path, std::initializer_list<const char*> allowed) {
@@ -65,9 +60,97 @@ void check_keys(const json& obj, const std::string& path, std::initializer_list<
     }
 }
 
+constexpr const char* kColourForms = "a colour \"#rrggbb\" or {\"srgb\": [r, g, b]}";
+
+bool is_colour(const json& v) {
+    return (v.is_string() && v.get<std::string>().rfind('#', 0) == 0) || (v.is_object() && v.contains("srgb"));
+}
+
+// An artist's colour, sRGB-encoded: "#rrggbb" (hex bytes / 255) or
+// {"srgb": x or [r, g, b]} in [0, 1]; returned linear (srgb_to_linear).
+Spectrum colour_in(const json& v, const std::string& path) {
+    Spectrum s;
+    if (v.is_string()) {
+        const std::string text = v.get<std::string>();
+        if (text.size() != 1 + 2 * kChannels)
+            fail(path, fmt::format("expected a colour \"#rrggbb\" ({} hex digits after '#'), got {}", 2 * kChannels,
+                                   shown(v)));
+        for (std::size_t c = 0; c < kChannels; ++c) {
+            int byte = 0;
+            for (std::size_t i = 1 + 2 * c; i < 3 + 2 * c; ++i) {
+                const char ch = text[i];
+                const int digit = ch >= '0' && ch <= '9'   ? ch - '0'
+                                  : ch >= 'a' && ch <= 'f' ? ch - 'a' + 10
+                                  : ch >= 'A' && ch <= 'F' ? ch - 'A' + 10
+                                                           : -1;
+                if (digit < 0)
+                    fail(path, fmt::format("expected a colour \"#rrggbb\" of hex digits 0-9, a-f, got {} (bad digit '{}')",
+                                           shown(v), ch));
+                byte = 16 * byte + digit;
+            }
+            s[c] = srgb_to_linear(byte / 255.0);
+        }
+        return s;
+    }
+    check_keys(v, path, {"srgb"});
+    const json& e = v.at("srgb");
+    const std::string ep = join(path, "srgb");
+    const std::string what = "an sRGB-encoded value in [0, 1]";
+    if (is_number(e)) return Spectrum(srgb_to_linear(number_in(e, ep, what, 0, 1)));
+    if (!e.is_array() || e.size() != kChannels)
+        fail(ep, fmt::format("expected {} or an array of {} such values, got {}", what, kChannels, shown(e)));
+    for (std::size_t c = 0; c < kChannels; ++c)
+        s[c] = srgb_to_linear(number_in(e[c], ep + "[" + std::to_string(c) + "]", what, 0, 1));
+    return s;
+}
+
+Spectrum spectrum_in(const json& v, const std::string& path, const std::string& what, double lo, double hi,
+                     bool lo_open = false, bool hi_open = false) {
+    const std::string expected = what + " or an array of " + std::to_string(kChannels) + " such numbers";
+    if (is_colour(v)) {
+        const Spectrum s = colour_in(v, path);
+        for (std::size_t c = 0; c < kChannels; ++c)
+            if (!in_range(s[c], lo, hi, lo_open, hi_open))
+                fail(path, fmt::format("expected {}; the colour {} is {:.6g} in linear channel {}", what, shown(v), s[c], c));
+        return s;
+    }
+    if (v.is_string()) fail(path, "expected " + expected + ", or " + kColourForms + ", got " + shown(v));
+    if (is_number(v)) return Spectrum(number_in(v, path, expected, lo, hi, lo_open, hi_open));
+    if (!v.is_array() || v.size() != kChannels) fail(path, "expected " + expected + ", got " + shown(v));
+    Spectrum s;
+    for (std::size_t c = 0; c < kChannels; ++c)
+        s[c] = number_in(v[c], path + "[" + std::to_string(c) + "]", what, lo, hi, lo_open, hi_open);
+    return s;
+}
+
 const json* find(const json& obj, const char* key) {
     auto it = obj.find(key);
     return it == obj.end() ? nullptr : &*it;
+}
+
+// Named metals: absolute RGB eta, k integrated from measured spectra by
+// scripts/metals.py (sources and method: docs/material-format.md).
+struct NamedMetal {
+    const char* name;
+    double eta[3];
+    double k[3];
+};
+static_assert(kChannels == 3, "the named-metal table is RGB");
+constexpr NamedMetal kMetals[] = {
+#include "metals_table.inc"
+};
+
+std::string metal_names() {
+    std::string list;
+    for (const NamedMetal& m : kMetals) list += (list.empty() ? "" : ", ") + std::string(m.name);
+    return list;
+}
+
+const NamedMetal* find_metal(std::string name) {
+    if (name == "aluminum") name = "aluminium";  // the American spelling
+    for (const NamedMetal& m : kMetals)
+        if (name == m.name) return &m;
+    return nullptr;
 }
 
 // Where textured parameters go while parsing; null for parse_material(),
@@ -230,26 +313,52 @@ double number_param(const json& v, const std::string& path, TextureSink* sink, T
     return number_in(v, path, expected, lo, hi, lo_open, hi_open);
 }
 
+// `ior_below`: a dielectric's "ior" shorthand, the index of the medium below it.
 InterfaceDesc read_interface(const json& layer, const std::string& path, const std::string& type, TextureSink* sink,
-                             int index) {
+                             int index, std::optional<double>& ior_below) {
     InterfaceDesc d;
+    ior_below.reset();
     if (type == "dielectric") {
-        check_keys(layer, path, {"type", "roughness", "distribution", "shadowing"});
+        check_keys(layer, path, {"type", "ior", "roughness", "distribution", "shadowing"});
         d.kind = InterfaceDesc::Kind::Dielectric;
         read_microfacet(layer, path, d, sink, index);
+        if (find(layer, "ior")) ior_below = read_ior(layer, path, 1.0);
     } else if (type == "conductor") {
-        check_keys(layer, path, {"type", "eta", "k", "reflectance", "roughness", "distribution", "shadowing"});
+        check_keys(layer, path,
+                   {"type", "metal", "eta", "k", "reflectance", "edge_tint", "roughness", "distribution", "shadowing"});
         d.kind = InterfaceDesc::Kind::Conductor;
         read_microfacet(layer, path, d, sink, index);
+        const json* metal = find(layer, "metal");
         const json* eta = find(layer, "eta");
         const json* k = find(layer, "k");
         const json* refl = find(layer, "reflectance");
+        const json* tint = find(layer, "edge_tint");
+        if (metal) {
+            const std::string mp = join(path, "metal");
+            for (const char* other : {"eta", "k", "reflectance", "edge_tint"})
+                if (find(layer, other))
+                    fail(mp, fmt::format("give either \"metal\" or \"{}\", not both (a named metal sets eta and k)",
+                                         other));
+            if (!metal->is_string()) fail(mp, "expected a metal name (one of: " + metal_names() + "), got " + shown(*metal));
+            const NamedMetal* m = find_metal(metal->get<std::string>());
+            if (!m) fail(mp, "unknown metal " + shown(*metal) + " (expected one of: " + metal_names() + ")");
+            for (std::size_t c = 0; c < kChannels; ++c) {
+                d.eta[c] = m->eta[c];
+                d.k[c] = m->k[c];
+            }
+            return d;
+        }
         if (refl && (eta || k)) fail(path, "give either \"eta\" and \"k\" or \"reflectance\", not both");
+        if (tint && (eta || k))
+            fail(join(path, "edge_tint"), "applies to a conductor given by \"reflectance\", not by \"eta\" and \"k\"");
         if (refl || !(eta || k)) {
             d.conductor_from_reflectance = true;
             d.reflectance = refl ? spectrum_param(*refl, join(path, "reflectance"), sink, TexturedField::Reflectance,
                                                   index, "a number in [0, 1]", 0, 1)
                                  : Spectrum(1.0);
+            d.edge_tint = tint ? spectrum_param(*tint, join(path, "edge_tint"), sink, TexturedField::EdgeTint, index,
+                                                "a number in [0, 1]", 0, 1)
+                               : Spectrum(1.0);
         } else {
             d.eta = eta ? spectrum_param(*eta, join(path, "eta"), sink, TexturedField::Eta, index, "a number > 0", 0,
                                          1e3, true)
@@ -258,9 +367,11 @@ InterfaceDesc read_interface(const json& layer, const std::string& path, const s
                     : Spectrum(0.0);
         }
     } else {
-        check_keys(layer, path, {"type", "reflectance"});
+        check_keys(layer, path, {"type", "reflectance", "target_albedo"});
         d.kind = InterfaceDesc::Kind::Diffuse;
         const json* refl = find(layer, "reflectance");
+        if (refl && find(layer, "target_albedo"))
+            fail(join(path, "target_albedo"), "give either \"reflectance\" or \"target_albedo\" (which solves for it), not both");
         d.reflectance = refl ? spectrum_param(*refl, join(path, "reflectance"), sink, TexturedField::Reflectance,
                                               index, "a number in [0, 1]", 0, 1)
                              : Spectrum(0.5);
@@ -269,7 +380,9 @@ InterfaceDesc read_interface(const json& layer, const std::string& path, const s
 }
 
 Slab read_medium(const json& layer, const std::string& path, bool last_medium, TextureSink* sink, int index) {
-    check_keys(layer, path, {"type", "ior", "thickness", "sigma_t", "albedo", "g"});
+    check_keys(layer, path, {"type", "ior", "thickness", "sigma_t", "albedo", "g", "target_albedo"});
+    if (find(layer, "albedo") && find(layer, "target_albedo"))
+        fail(join(path, "target_albedo"), "give either \"albedo\" or \"target_albedo\" (which solves for it), not both");
     Slab s;
     if (const json* v = find(layer, "ior"); v && is_texture_object(*v))
         s.ior = number_param(*v, join(path, "ior"), sink, TexturedField::Ior, index, "a number > 0", 0, 1e3, true);
@@ -311,7 +424,51 @@ int max_nesting(const std::string& text) {
     return deepest;
 }
 
-StackDesc parse_impl(const json& j, TextureSink* sink) {
+// "target_albedo" (docs/material-format.md): the diffuse base's reflectance
+// or a slab's single-scattering albedo that makes the stack's reflected
+// fraction at normal incidence (estimate_albedo's R, fixed seed) equal the
+// target, per channel by bisection on [0, 1] (R grows with either).
+struct AlbedoTarget {
+    std::string path;
+    bool slab = false;
+    std::size_t index = 0;
+    Spectrum target;
+};
+
+constexpr std::uint64_t kTargetSamples = 1 << 14;
+constexpr std::uint64_t kTargetSeed = 0x7a26e7;
+constexpr int kTargetIterations = 12;  // 2^-12 in the parameter: below the estimate's noise
+
+AlbedoSolve solve_albedo_target(StackDesc& desc, const AlbedoTarget& t) {
+    Spectrum& param = t.slab ? desc.slabs[t.index].albedo : desc.interfaces[t.index].reflectance;
+    RunOptions opt;
+    opt.samples = kTargetSamples;
+    opt.seed = kTargetSeed;
+    const auto albedo_at = [&](const Spectrum& p) {
+        param = p;
+        return estimate_albedo(Stack(desc), Vec3(0, 0, 1), opt).R;
+    };
+    const Estimate lo_e = albedo_at(Spectrum(0.0)), hi_e = albedo_at(Spectrum(1.0));
+    const char* name = t.slab ? "albedo" : "reflectance";
+    for (std::size_t c = 0; c < kChannels; ++c) {
+        const double lo = lo_e.mean[c] - 4 * lo_e.stderr_[c], hi = hi_e.mean[c] + 4 * hi_e.stderr_[c];
+        if (t.target[c] < lo - 1e-3 || t.target[c] > hi + 1e-3)
+            fail(t.path, fmt::format("{:.4g} in channel {} is out of reach: with {} from 0 to 1 the stack's albedo at "
+                                     "normal incidence goes from {:.4g} to {:.4g}",
+                                     t.target[c], c, name, lo_e.mean[c], hi_e.mean[c]));
+    }
+    Spectrum lo(0.0), hi(1.0);
+    for (int it = 0; it < kTargetIterations; ++it) {
+        const Spectrum mid = 0.5 * (lo + hi);
+        const Estimate e = albedo_at(mid);
+        for (std::size_t c = 0; c < kChannels; ++c) (e.mean[c] < t.target[c] ? lo[c] : hi[c]) = mid[c];
+    }
+    const Spectrum value = 0.5 * (lo + hi);
+    const Estimate e = albedo_at(value);
+    return {t.path, name, t.target, value, e.mean, e.stderr_};
+}
+
+StackDesc parse_impl(const json& j, TextureSink* sink, std::vector<AlbedoSolve>* solves) {
     if (!j.is_object()) fail("", "a material must be a JSON object with a \"layers\" array, got " + shown(j));
     check_keys(j, "", {"name", "description", "top", "bottom", "layers"});
     StackDesc desc;
@@ -329,6 +486,13 @@ StackDesc parse_impl(const json& j, TextureSink* sink) {
     if (!layers->is_array() || layers->empty())
         fail("layers", "expected a non-empty array of layers, got " + shown(*layers));
     const std::size_t count = layers->size();
+    // Shorthand (docs/material-format.md): two interfaces in a row get a
+    // zero-thickness clear slab between them; a dielectric's "ior" is the
+    // index of the medium below it (the next slab, or the bottom exterior).
+    bool want_interface = true;
+    std::optional<AlbedoTarget> target;
+    std::optional<double> ior_below;
+    std::string ior_below_path;
     for (std::size_t i = 0; i < count; ++i) {
         const std::string path = "layers[" + std::to_string(i) + "]";
         const json& layer = (*layers)[i];
@@ -337,25 +501,68 @@ StackDesc parse_impl(const json& j, TextureSink* sink) {
         if (!type) fail(join(path, "type"), "missing (expected \"dielectric\", \"conductor\", \"diffuse\" or \"medium\")");
         if (!type->is_string()) fail(join(path, "type"), "expected a string, got " + shown(*type));
         const std::string t = type->get<std::string>();
-        const bool want_interface = i % 2 == 0;
         if (!is_interface_type(t) && t != "medium")
             fail(join(path, "type"), "expected \"dielectric\", \"conductor\", \"diffuse\" or \"medium\", got " + shown(*type));
         if (want_interface && t == "medium")
             fail(path, "expected an interface (dielectric, conductor or diffuse) here, got a medium: layers alternate "
                        "interface, medium, interface, ...");
-        if (!want_interface && t != "medium")
-            fail(path, "expected a medium here, got a " + t + " interface: layers alternate interface, medium, interface, ...");
+        if (!want_interface && t != "medium") {
+            // Two interfaces in a row: the slab between them is
+            // {"type": "medium", "thickness": 0}, with the upper one's "ior".
+            Slab s;
+            s.thickness = 0;
+            s.ior = ior_below.value_or(s.ior);
+            desc.slabs.push_back(s);
+            ior_below.reset();
+            want_interface = true;
+        }
         if (want_interface) {
-            desc.interfaces.push_back(read_interface(layer, path, t, sink, int(desc.interfaces.size())));
+            desc.interfaces.push_back(read_interface(layer, path, t, sink, int(desc.interfaces.size()), ior_below));
+            ior_below_path = join(path, "ior");
             if ((t == "conductor" || t == "diffuse") && i + 1 != count)
                 fail(path, "an opaque " + t + " interface must be the last layer (nothing below it can be reached)");
         } else {
-            desc.slabs.push_back(read_medium(layer, path, i + 2 == count, sink, int(desc.slabs.size())));
+            Slab s = read_medium(layer, path, i + 2 == count, sink, int(desc.slabs.size()));
+            if (ior_below) {
+                if (const json* mi = find(layer, "ior"); mi && !(is_number(*mi) && s.ior == *ior_below))
+                    fail(ior_below_path,
+                         fmt::format("{} conflicts with {}.ior = {} (a dielectric's \"ior\" is the index of the medium "
+                                     "below it; give it once)",
+                                     *ior_below, path, shown(*mi)));
+                s.ior = *ior_below;
+                ior_below.reset();
+            }
+            desc.slabs.push_back(s);
         }
+        if (const json* ta = find(layer, "target_albedo")) {  // the readers accepted it: a diffuse base or a slab
+            const std::string tp = join(path, "target_albedo");
+            if (target)
+                fail(tp, "only one target_albedo per material (" + target->path + " has one; the solves would interact)");
+            target = AlbedoTarget{tp, !want_interface,
+                                  want_interface ? desc.interfaces.size() - 1 : desc.slabs.size() - 1,
+                                  spectrum_in(*ta, tp, "a number in [0, 1]", 0, 1)};
+        }
+        want_interface = !want_interface;
     }
-    if (count % 2 == 0)
+    if (want_interface)
         fail("layers[" + std::to_string(count - 1) + "]",
              "the stack must end with an interface (interface, medium, ..., interface), got a medium");
+    if (ior_below) {
+        // The last interface's "ior" is the bottom exterior's.
+        if (const json* b = find(j, "bottom"); b && b->contains("ior") && desc.bottom_ior != *ior_below)
+            fail(ior_below_path, fmt::format("{} conflicts with bottom.ior = {} (a dielectric's \"ior\" is the index "
+                                             "below it: here the bottom exterior's; give it once)",
+                                             *ior_below, desc.bottom_ior));
+        desc.bottom_ior = *ior_below;
+    }
+    if (target) {
+        if (target->slab && desc.slabs[target->index].clear())
+            fail(target->path, "a clear slab (sigma_t 0) scatters nothing: its albedo cannot change the stack's");
+        if (sink && sink->tmpl && !sink->tmpl->textures.empty())
+            fail(target->path, "cannot be combined with textured parameters (the solve is for one stack)");
+        AlbedoSolve solve = solve_albedo_target(desc, *target);
+        if (solves) solves->push_back(std::move(solve));
+    }
     return desc;
 }
 
@@ -372,12 +579,13 @@ json parse_json_text(const std::string& text, const std::string& source) {
 
 }  // namespace
 
-StackDesc parse_material(const json& j) { return parse_impl(j, nullptr); }
+StackDesc parse_material(const json& j) { return parse_impl(j, nullptr, nullptr); }
+StackDesc parse_material(const json& j, std::vector<AlbedoSolve>* solves) { return parse_impl(j, nullptr, solves); }
 
 MaterialTemplate parse_material_template(const json& j, const std::string& base_dir) {
     MaterialTemplate t;
     TextureSink sink{&t, base_dir};
-    t.base = parse_impl(j, &sink);
+    t.base = parse_impl(j, &sink, nullptr);
     // The centre values validate the structure; each texture's range was checked on its own.
     return t;
 }
@@ -403,6 +611,7 @@ void MaterialTemplate::build(double u, double v, StackDesc& out) const {
             case TexturedField::Eta: out.interfaces[i].eta = val; break;
             case TexturedField::K: out.interfaces[i].k = val; break;
             case TexturedField::Reflectance: out.interfaces[i].reflectance = val; break;
+            case TexturedField::EdgeTint: out.interfaces[i].edge_tint = val; break;
             case TexturedField::Ior: out.slabs[i].ior = val[0]; break;
             case TexturedField::Thickness: out.slabs[i].thickness = val[0]; break;
             case TexturedField::SigmaT: out.slabs[i].sigma_t = val; break;
@@ -419,6 +628,10 @@ StackDesc MaterialTemplate::at(double u, double v) const {
 }
 
 StackDesc parse_material_text(const std::string& text, const std::string& source) {
+    return parse_material_text(text, source, nullptr);
+}
+
+StackDesc parse_material_text(const std::string& text, const std::string& source, std::vector<AlbedoSolve>* solves) {
     if (text.find_first_not_of(" \t\r\n") == std::string::npos) fail(source, "the material file is empty");
     if (max_nesting(text) > kMaxNesting)
         fail(source, "JSON nested deeper than " + std::to_string(kMaxNesting) + " levels; not a material file");
@@ -429,7 +642,7 @@ StackDesc parse_material_text(const std::string& text, const std::string& source
         fail(source, std::string("not valid JSON: ") + e.what());
     }
     try {
-        return parse_material(j);
+        return parse_material(j, solves);
     } catch (const MaterialError& e) {
         throw MaterialError(source + ": " + e.what());
     }
@@ -456,7 +669,10 @@ std::string read_material_file(const std::string& path) {
 }
 }  // namespace
 
-StackDesc load_material(const std::string& path) { return parse_material_text(read_material_file(path), path); }
+StackDesc load_material(const std::string& path) { return load_material(path, nullptr); }
+StackDesc load_material(const std::string& path, std::vector<AlbedoSolve>* solves) {
+    return parse_material_text(read_material_file(path), path, solves);
+}
 
 MaterialTemplate load_material_template(const std::string& path) {
     const std::string dir = std::filesystem::path(path).parent_path().string();
@@ -488,8 +704,13 @@ json material_to_json(const StackDesc& desc) {
             case InterfaceDesc::Kind::Conductor:
                 o["type"] = "conductor";
                 rough(d, o);
-                if (d.conductor_from_reflectance) o["reflectance"] = spec(d.reflectance);
-                else { o["eta"] = spec(d.eta); o["k"] = spec(d.k); }
+                if (d.conductor_from_reflectance) {
+                    o["reflectance"] = spec(d.reflectance);
+                    o["edge_tint"] = spec(d.edge_tint);
+                } else {
+                    o["eta"] = spec(d.eta);
+                    o["k"] = spec(d.k);
+                }
                 break;
             case InterfaceDesc::Kind::Diffuse: o["type"] = "diffuse"; o["reflectance"] = spec(d.reflectance); break;
         }

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
     strata::cli::register_export(app);
     strata::cli::register_import(app);
     strata::cli::register_bake(app);
+    strata::cli::register_normalize(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

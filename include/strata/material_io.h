@@ -21,6 +21,14 @@ public:
     using std::runtime_error::runtime_error;
 };
 
+/// A parameter solved for a "target_albedo" (docs/material-format.md).
+struct AlbedoSolve {
+    std::string path;       ///< the key, e.g. "layers[2].target_albedo"
+    std::string parameter;  ///< what was solved: "reflectance" (diffuse base) or "albedo" (slab)
+    Spectrum target, value;
+    Spectrum achieved, stderr_;  ///< the solved stack's albedo at normal incidence (fixed seed) and its error
+};
+
 /// Parse and validate a material description. Throws MaterialError.
 StackDesc parse_material(const nlohmann::json& j);
 /// Parse JSON text (syntax errors are reported with their position).
@@ -28,6 +36,10 @@ StackDesc parse_material_text(const std::string& text, const std::string& source
 /// Read a file: missing, unreadable, directory, oversized and non-JSON files
 /// are all MaterialErrors naming the file.
 StackDesc load_material(const std::string& path);
+/// The same, appending what a "target_albedo" solved (if any) to `solves`.
+StackDesc parse_material(const nlohmann::json& j, std::vector<AlbedoSolve>* solves);
+StackDesc parse_material_text(const std::string& text, const std::string& source, std::vector<AlbedoSolve>* solves);
+StackDesc load_material(const std::string& path, std::vector<AlbedoSolve>* solves);
 
 // --- Textured (spatially varying) materials -------------------------------
 // Any scalar or RGB parameter may be {"texture": "file.png", ...},
@@ -36,12 +48,12 @@ StackDesc load_material(const std::string& path);
 // functions below accept them.
 
 /// The StackDesc field a texture drives.
-enum class TexturedField : std::uint8_t { Roughness, Eta, K, Reflectance, Ior, Thickness, SigmaT, Albedo, G };
+enum class TexturedField : std::uint8_t { Roughness, Eta, K, Reflectance, Ior, Thickness, SigmaT, Albedo, G, EdgeTint };
 
 struct TexturedParameter {
     std::string path;  ///< key path in the file, e.g. "layers[2].reflectance"
     TexturedField field = TexturedField::Reflectance;
-    int index = 0;     ///< interface index (roughness, eta, k, reflectance) or slab index
+    int index = 0;     ///< interface index (roughness, eta, k, reflectance, edge tint) or slab index
     bool scalar = false;  ///< a scalar field takes the mean of the texture's channels
     Texture texture;
 };
@@ -65,7 +77,9 @@ MaterialTemplate parse_material_template_text(const std::string& text, const std
 /// Image paths are relative to the material file's folder.
 MaterialTemplate load_material_template(const std::string& path);
 
-/// The JSON a StackDesc round-trips through.
+/// The JSON a StackDesc round-trips through: the canonical form, every
+/// shorthand expanded (layers alternate, each slab has its own "ior", a named
+/// metal is its eta and k) and every colour written as its linear values.
 nlohmann::json material_to_json(const StackDesc& desc);
 
 }  // namespace strata
