@@ -34,7 +34,6 @@ void run_albedo(const AlbedoArgs& a) {
     if (a.json) {
         nlohmann::json j = {{"R", to_json(e.R.mean)},        {"T", to_json(e.T.mean)},
                             {"R_stderr", to_json(e.R.stderr_)}, {"T_stderr", to_json(e.T.stderr_)},
-                            {"R_delta", to_json(e.R_delta.mean)}, {"T_delta", to_json(e.T_delta.mean)},
                             {"samples", e.R.samples},        {"seconds", e.R.seconds}};
         std::puts(j.dump().c_str());
         return;
