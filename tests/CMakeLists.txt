@@ -24,7 +24,12 @@ foreach(file ${STRATA_TEST_FILES})
   get_filename_component(name ${file} NAME_WE)
   add_executable(${name} ${file})
   target_link_libraries(${name} PRIVATE strata_core strata_test_support ${STRATA_SUPPORT_LIB} GTest::gtest GTest::gtest_main)
-  add_dependencies(${name} strata)
+  # Tests that run the CLI need it built first; the others do not wait for
+  # it (the TSan stage builds one test, not the tool and the renderer).
+  file(READ ${file} test_source)
+  if(test_source MATCHES "STRATA_BINARY|cli_capture|run_cli")
+    add_dependencies(${name} strata)
+  endif()
   # Label each test with its folder (core, bdpt, ..., crosscheck): ctest -L crosscheck / -LE crosscheck.
   get_filename_component(dir ${file} DIRECTORY)
   get_filename_component(label ${dir} NAME)
