@@ -113,6 +113,13 @@ void put(Array& a, std::size_t i, const Spectrum& s) {
     auto w = a.mutable_unchecked<2>();
     for (py::ssize_t c = 0; c < 3; ++c) w(py::ssize_t(i), c) = s[std::size_t(c) % kChannels];
 }
+void put(Array& a, std::size_t i, const Vec3& v) {
+    auto w = a.mutable_unchecked<2>();
+    w(py::ssize_t(i), 0) = v.x;
+    w(py::ssize_t(i), 1) = v.y;
+    w(py::ssize_t(i), 2) = v.z;
+}
+std::vector<double> rgb_list(const Spectrum& s) { return {s[0], s[1 % kChannels], s[2 % kChannels]}; }
 
 py::tuple eval(const Material& m, const Array& wi_a, const Array& wo_a, std::int64_t samples,
                const std::string& method, std::uint64_t seed) {
@@ -186,17 +193,13 @@ py::dict sample(const Material& m, const Array& wo_a, std::uint64_t seed) {
     }
     Array wi({py::ssize_t(n), py::ssize_t(3)}), weight = spectra(n), pdf({py::ssize_t(n)});
     py::array_t<bool> delta({py::ssize_t(n)}), valid({py::ssize_t(n)});
-    auto wiw = wi.mutable_unchecked<2>();
     auto pw = pdf.mutable_unchecked<1>();
     auto dw = delta.mutable_unchecked<1>();
     auto vw = valid.mutable_unchecked<1>();
     for (std::size_t i = 0; i < n; ++i) {
         const auto& s = out[i];
         const auto k = py::ssize_t(i);
-        const Vec3 d = s ? s->wi : Vec3(0, 0, 0);
-        wiw(k, 0) = d.x;
-        wiw(k, 1) = d.y;
-        wiw(k, 2) = d.z;
+        put(wi, i, s ? s->wi : Vec3(0, 0, 0));
         put(weight, i, s ? s->weight : Spectrum(0.0));
         pw(k) = s ? s->pdf : 0.0;
         dw(k) = s && s->delta;
@@ -271,9 +274,8 @@ py::dict lobe(const Material& m, const Array& wi_a, int resolution, std::int64_t
     out["rgb"] = rgb;
     out["max"] = d.max_value;
     out["method"] = std::string(method_name(s.method));
-    const auto rgb3 = [](const Spectrum& x) { return std::vector<double>{x[0], x[1 % kChannels], x[2 % kChannels]}; };
-    out["delta_reflection"] = rgb3(d.delta_reflection);
-    out["delta_transmission"] = rgb3(d.delta_transmission);
+    out["delta_reflection"] = rgb_list(d.delta_reflection);
+    out["delta_transmission"] = rgb_list(d.delta_transmission);
     return out;
 }
 
@@ -316,9 +318,8 @@ py::dict slice(const Material& m, double theta_i, double plane, double step, std
     out["theta_o"] = theta;
     out["value"] = value;
     out["stderr"] = err;
-    const auto rgb3 = [](const Spectrum& x) { return std::vector<double>{x[0], x[1 % kChannels], x[2 % kChannels]}; };
-    out["delta_reflection"] = rgb3(delta.reflection);
-    out["delta_transmission"] = rgb3(delta.transmission);
+    out["delta_reflection"] = rgb_list(delta.reflection);
+    out["delta_transmission"] = rgb_list(delta.transmission);
     out["delta_theta"] = py::make_tuple(delta.theta_reflection, delta.theta_transmission);
     return out;
 }
@@ -329,13 +330,7 @@ Array directions_from_degrees(const Array& theta_a, const Array& phi_a) {
     const auto t = theta_a.unchecked<1>();
     const auto p = phi_a.unchecked<1>();
     Array out({theta_a.shape(0), py::ssize_t(3)});
-    auto w = out.mutable_unchecked<2>();
-    for (py::ssize_t i = 0; i < theta_a.shape(0); ++i) {
-        const Vec3 d = direction_from_degrees(t(i), p(i));
-        w(i, 0) = d.x;
-        w(i, 1) = d.y;
-        w(i, 2) = d.z;
-    }
+    for (py::ssize_t i = 0; i < theta_a.shape(0); ++i) put(out, std::size_t(i), direction_from_degrees(t(i), p(i)));
     return out;
 }
 

@@ -84,13 +84,18 @@ LobeData compute_lobe(const Stack& stack, const LobeSettings& st) {
                 d.max_channel = std::max(d.max_channel, d.rgb[h][i].max());
             }
     d.transmissive = transmissive;
+    const DeltaLobeEnergy delta = delta_lobe_energy(stack, st.wi, st.seed);
+    d.delta_reflection = delta.reflection;
+    d.delta_transmission = delta.transmission;
+    return d;
+}
+
+DeltaLobeEnergy delta_lobe_energy(const Stack& stack, const Vec3& wi, std::uint64_t seed) {
     RunOptions opt;
     opt.samples = 1 << 16;
-    opt.seed = st.seed ^ 0x5bd1e995u;
-    const AlbedoEstimate a = estimate_albedo(stack, st.wi, opt);
-    d.delta_reflection = a.R_delta.mean;
-    d.delta_transmission = a.T_delta.mean;
-    return d;
+    opt.seed = seed ^ 0x5bd1e995u;  // not the views' own streams
+    const AlbedoEstimate a = estimate_albedo(stack, wi, opt);
+    return {a.R_delta.mean, a.T_delta.mean};
 }
 
 void colour_map(double t, float out[3]) {

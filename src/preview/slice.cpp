@@ -1,6 +1,8 @@
 // Slices through the BSDF along the plane of incidence (strata/preview/slice.h).
 #include "strata/preview/slice.h"
 
+#include "strata/preview/lobe.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -56,12 +58,9 @@ std::vector<SlicePoint> compute_slice(const Stack& stack, const SliceSettings& s
 
 SliceDeltaLobes slice_delta_lobes(const Stack& stack, double theta_i, std::uint64_t seed) {
     SliceDeltaLobes d;
-    RunOptions opt;
-    opt.samples = 1 << 16;
-    opt.seed = seed ^ 0x5bd1e995u;
-    const AlbedoEstimate a = estimate_albedo(stack, direction_from_degrees(theta_i, 0), opt);
-    d.reflection = a.R_delta.mean;
-    d.transmission = a.T_delta.mean;
+    const DeltaLobeEnergy energy = delta_lobe_energy(stack, direction_from_degrees(theta_i, 0), seed);
+    d.reflection = energy.reflection;
+    d.transmission = energy.transmission;
     // Parallel interfaces: the exit angle depends on the exterior indices only.
     const bool above = theta_i <= 90;
     const double t = (above ? theta_i : 180 - theta_i) * kPi / 180;

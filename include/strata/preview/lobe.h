@@ -34,11 +34,18 @@ struct LobeData {
     double max_value = 0;                      ///< of value (the channel mean)
     double max_channel = 0;                    ///< of rgb's largest channel
     bool transmissive = false;                 ///< whether light leaves through the other side
-    /// The energy in delta lobes, which f and so the disks leave out: the
-    /// shares of the light from wi reflected and transmitted by fully
-    /// specular paths (estimate_albedo's R_delta, T_delta; 2^16 walks).
+    /// The energy in delta lobes, which the disks leave out (delta_lobe_energy).
     Spectrum delta_reflection{0.0}, delta_transmission{0.0};
 };
+
+/// The energy in the delta lobes, which f leaves out and so no lobe or slice
+/// view can draw: the shares of the light from wi that fully specular paths
+/// reflect and transmit (estimate_albedo's R_delta, T_delta over 2^16 walks,
+/// seeded from `seed`). Both views print or mark it.
+struct DeltaLobeEnergy {
+    Spectrum reflection{0.0}, transmission{0.0};
+};
+DeltaLobeEnergy delta_lobe_energy(const Stack& stack, const Vec3& wi, std::uint64_t seed);
 
 /// Direction of disk pixel (px, py) of hemisphere h (0: +z, 1: -z); false outside the disk.
 bool lobe_pixel_direction(int resolution, int px, int py, int hemisphere, Vec3& wo);

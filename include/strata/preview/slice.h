@@ -45,9 +45,8 @@ Vec3 slice_direction(double t_deg, double plane_deg, bool transmission, bool wi_
 std::vector<SlicePoint> compute_slice(const Stack& stack, const SliceSettings& settings, double* seconds = nullptr,
                                       Diagnostics* diag = nullptr);
 
-/// The delta lobes a slice cannot show (eval leaves them out): the energy
-/// that fully specular paths carry from wi back to its side and through the
-/// stack (estimate_albedo's R_delta, T_delta), and where they point as
+/// The delta lobes a slice cannot show (eval leaves them out): their energy
+/// (delta_lobe_energy, lobe.h) and where they point as
 /// signed slice angles: the mirror direction at +theta_i, the transmitted
 /// one by Snell's law between the exterior indices (NaN when nothing passes).
 struct SliceDeltaLobes {
