@@ -12,7 +12,7 @@ if(STRATA_TOP_LEVEL)
   endif()
 endif()
 
-option(STRATA_BUILD_PREVIEW "Build the preview renderer library (strata::preview; needs OpenEXR)" ${STRATA_TOP_LEVEL})
+option(STRATA_BUILD_PREVIEW "Build the preview renderer library (strata::preview; needs OpenEXR, Embree 3 and tinyobjloader)" ${STRATA_TOP_LEVEL})
 option(STRATA_BUILD_CLI "Build the command-line tool (needs CLI11 and the preview renderer)" ${STRATA_TOP_LEVEL})
 option(STRATA_BUILD_TESTS "Build the test suite (needs GoogleTest and the command-line tool)" ${STRATA_TOP_LEVEL})
 option(STRATA_BUILD_BENCH "Build the benchmarks (when Google Benchmark is installed)" ${STRATA_TOP_LEVEL})
@@ -64,13 +64,26 @@ set(STRATA_EXPORTED strata_core)
 # images. Exported as strata::preview.
 if(STRATA_BUILD_PREVIEW)
   find_package(OpenEXR CONFIG REQUIRED)
+  # Triangle meshes (src/preview/mesh.cpp): Embree intersects them,
+  # tinyobjloader reads OBJ files.
+  find_package(embree 3 CONFIG QUIET)
+  if(NOT embree_FOUND)
+    message(FATAL_ERROR "strata_preview needs Embree 3 for triangle meshes: install libembree-dev "
+                        "(scripts/setup does), or set embree_DIR to its lib/cmake/embree-3.x folder")
+  endif()
+  find_package(tinyobjloader CONFIG QUIET)
+  if(NOT tinyobjloader_FOUND)
+    message(FATAL_ERROR "strata_preview needs tinyobjloader to read OBJ meshes: install libtinyobjloader-dev "
+                        "(scripts/setup does), or set tinyobjloader_DIR")
+  endif()
   file(GLOB STRATA_PREVIEW_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/preview/*.cpp)
   add_library(strata_preview STATIC ${STRATA_PREVIEW_SOURCES})
   add_library(strata::preview ALIAS strata_preview)
   set_target_properties(strata_preview PROPERTIES EXPORT_NAME preview OUTPUT_NAME strata_preview
                         CXX_STANDARD ${STRATA_SOURCE_STANDARD} CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF
                         POSITION_INDEPENDENT_CODE ON)
-  target_link_libraries(strata_preview PUBLIC strata_core PRIVATE OpenEXR::OpenEXR fmt::fmt TBB::tbb PNG::PNG)
+  target_link_libraries(strata_preview PUBLIC strata_core PRIVATE OpenEXR::OpenEXR fmt::fmt TBB::tbb PNG::PNG
+                        embree tinyobjloader::tinyobjloader)
   target_compile_options(strata_preview PRIVATE -Wall -Wextra -Wpedantic)
   list(APPEND STRATA_EXPORTED strata_preview)
 endif()
