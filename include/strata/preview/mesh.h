@@ -53,7 +53,7 @@ public:
     bool occluded(const Vec3& o, const Vec3& d, double tmin, double tmax) const;
     std::size_t triangle_count() const;
 
-    struct Impl;
+    struct Impl;  // in mesh.cpp: Embree's scene and the buffers it shares (public for its callbacks)
 
 private:
     explicit TriangleMesh(std::unique_ptr<Impl> impl);
