@@ -64,13 +64,28 @@ set(STRATA_EXPORTED strata_core)
 # images. Exported as strata::preview.
 if(STRATA_BUILD_PREVIEW)
   find_package(OpenEXR CONFIG REQUIRED)
+  find_package(Freetype REQUIRED)  # text on lobe pictures (src/preview/font.cpp)
+  # The font compiled in as the default ($STRATA_FONT overrides it). Without
+  # one the pictures use the built-in bitmap font, so it is not required.
+  find_file(STRATA_DEFAULT_FONT NAMES DejaVuSans.ttf PATHS /usr/share/fonts /usr/local/share/fonts
+            PATH_SUFFIXES truetype/dejavu dejavu TTF truetype NO_DEFAULT_PATH
+            DOC "Default font file for text on generated images")
+  if(NOT STRATA_DEFAULT_FONT)
+    message(WARNING "DejaVuSans.ttf not found (Debian: fonts-dejavu-core): lobe pictures will use the built-in bitmap font unless STRATA_FONT names a font")
+    set(STRATA_DEFAULT_FONT_PATH "")
+  else()
+    set(STRATA_DEFAULT_FONT_PATH ${STRATA_DEFAULT_FONT})
+  endif()
   file(GLOB STRATA_PREVIEW_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/preview/*.cpp)
   add_library(strata_preview STATIC ${STRATA_PREVIEW_SOURCES})
   add_library(strata::preview ALIAS strata_preview)
   set_target_properties(strata_preview PROPERTIES EXPORT_NAME preview OUTPUT_NAME strata_preview
                         CXX_STANDARD ${STRATA_SOURCE_STANDARD} CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF
                         POSITION_INDEPENDENT_CODE ON)
-  target_link_libraries(strata_preview PUBLIC strata_core PRIVATE OpenEXR::OpenEXR fmt::fmt TBB::tbb PNG::PNG)
+  target_link_libraries(strata_preview PUBLIC strata_core PRIVATE OpenEXR::OpenEXR fmt::fmt TBB::tbb PNG::PNG
+                        Freetype::Freetype)
+  set_source_files_properties(${PROJECT_SOURCE_DIR}/src/preview/font.cpp PROPERTIES
+                              COMPILE_DEFINITIONS STRATA_DEFAULT_FONT="${STRATA_DEFAULT_FONT_PATH}")
   target_compile_options(strata_preview PRIVATE -Wall -Wextra -Wpedantic)
   list(APPEND STRATA_EXPORTED strata_preview)
 endif()

@@ -56,7 +56,11 @@ void run_lobe(const LobeArgs& a) {
     const LobeData d = compute_lobe(stack, s);
     progress.finish();
     std::string title = stack.name().empty() ? a.material : stack.name();
-    title += fmt::format("  WI {}", a.wi);
+    // --wi is THETA[,PHI] in degrees.
+    const std::size_t comma = a.wi.find(',');
+    title += comma == std::string::npos ? fmt::format(", \u03B8i {}\u00B0", a.wi)
+                                        : fmt::format(", \u03B8i {}\u00B0, \u03C6i {}\u00B0", a.wi.substr(0, comma),
+                                                      a.wi.substr(comma + 1));
     write_png(a.output, lobe_picture(d, s.wi, LobeStyle{a.scale == "log", a.decades, a.false_colour}, title), true);
     if (!a.csv.empty()) {
         // Per-pixel values, for checks against `strata eval`.

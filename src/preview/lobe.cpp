@@ -111,32 +111,49 @@ void colour_map(double t, float out[3]) {
     for (int c = 0; c < 3; ++c) out[c] = float(stops[i][c] * (1 - f) + stops[i + 1][c] * f);
 }
 
+namespace {
+// The text one code point shorter, ending in "..." (UTF-8: no half characters).
+std::string shortened(std::string s) {
+    if (s.size() >= 3 && s.compare(s.size() - 3, 3, "...") == 0) s.resize(s.size() - 3);
+    while (!s.empty() && (static_cast<unsigned char>(s.back()) & 0xc0) == 0x80) s.pop_back();
+    if (!s.empty()) s.pop_back();
+    return s + "...";
+}
+}  // namespace
+
 Image lobe_picture(const LobeData& d, const Vec3& wi, const LobeStyle& style, const std::string& title) {
     const int res = d.resolution;
-    const int scale = res >= 96 ? 2 : 1;  // one text size for every label of the picture
-    const int line = 9 * scale, margin = 6 * scale;
+    // One text size for every label of the picture, in proportion to the
+    // disks (13 px at the default --res 128), never below a legible 10 px.
+    const int font_px = std::clamp(int(std::lround(res / 10.0)), 10, 40);
+    const int line = text_height(font_px), margin = std::max(6, font_px / 2), gap = std::max(2, font_px / 5);
+    auto width = [&](const std::string& s) { return text_width(s, font_px); };
     // The hemispheres light leaves through: both when the stack transmits,
     // else only wi's side.
     std::vector<int> disks;
     for (int h = 0; h < 2; ++h)
         if (d.transmissive || (h == 0) == (wi.z >= 0)) disks.push_back(h);
-    const std::string tick_sample = "1.0E-10";
-    const int bar_w = 7 * scale, tick_w = text_width(tick_sample, scale) + 2 * scale;
+    const std::string tick_sample = "1.0e-10";
+    const int bar_w = std::max(7, font_px / 2), tick_w = width(tick_sample) + 2 * gap;
     // Each disk sits centred in a slot wide enough for its label.
-    const int slot = std::max(res, text_width("TRANSMISSION", scale));
+    const int slot = std::max(res, std::max(width("Reflection"), width("Transmission")));
     const double vmax = style.false_colour ? d.max_value : d.max_channel;
     const std::string info =
-        fmt::format("F COS MAX {:.2E} {}{}", vmax, style.log ? fmt::format("LOG {:g} DEC", style.decades) : "LINEAR",
-                    style.false_colour ? " MEAN" : "");
+        fmt::format("f cos max {:.2e}, {}{}", vmax, style.log ? fmt::format("log, {:g} decades", style.decades) : "linear",
+                    style.false_colour ? ", channel mean" : "");
     const double dr = d.delta_reflection.average(), dt = d.delta_transmission.average();
-    const std::string delta = dr > 0 || dt > 0 ? fmt::format("SPECULAR R {:.1f}% T {:.1f}% NOT SHOWN", 100 * dr, 100 * dt)
-                                               : std::string("NO SPECULAR LOBES");
+    const std::string delta = dr > 0 || dt > 0
+                                  ? fmt::format("specular R {:.1f}%, T {:.1f}% (not shown)", 100 * dr, 100 * dt)
+                                  : std::string("no specular lobes");
     const int W = std::max(margin + int(disks.size()) * (slot + margin) + bar_w + tick_w + margin,
-                           2 * margin + std::max(text_width(info, scale), text_width(delta, scale)));
-    const int top = margin + 2 * line + 2 * scale;
-    const int text_top = top + res + 4 * scale + 2 * scale;  // below the bar's last tick label
+                           2 * margin + std::max(width(info), width(delta)));
+    const int top = margin + 2 * line + gap;           // below the title and the disk labels
+    const int text_top = top + res + (line + 1) / 2 + gap;  // below the bar's last tick label
     const int H = text_top + 2 * line + margin / 2;
     Image img(W, H);
+    auto text = [&](int x, int y, const std::string& s, const float colour[3]) {
+        draw_text(img, x, y, s, font_px, colour, TextEncoding::Srgb);  // the picture is display-referred
+    };
     const float bg[3] = {0.12f, 0.12f, 0.13f}, white[3] = {0.92f, 0.92f, 0.92f}, grey[3] = {0.6f, 0.6f, 0.62f};
     for (int y = 0; y < H; ++y)
         for (int x = 0; x < W; ++x) std::copy(bg, bg + 3, img.at(x, y));
@@ -166,8 +183,8 @@ Image lobe_picture(const LobeData& d, const Vec3& wi, const LobeStyle& style, co
     for (std::size_t k = 0; k < disks.size(); ++k) {
         const int h = disks[k], sx = margin + int(k) * (slot + margin), ox = sx + (slot - res) / 2;
         const bool reflect = (h == 0) == (wi.z >= 0);
-        const char* label = reflect ? "REFLECTION" : "TRANSMISSION";
-        draw_text(img, sx + (slot - text_width(label, scale)) / 2, top - line, label, scale, grey);
+        const std::string label = reflect ? "Reflection" : "Transmission";
+        text(sx + (slot - width(label)) / 2, top - line, label, grey);
         for (int py = 0; py < res; ++py)
             for (int px = 0; px < res; ++px) {
                 const std::size_t i = std::size_t(py) * std::size_t(res) + std::size_t(px);
@@ -194,7 +211,8 @@ Image lobe_picture(const LobeData& d, const Vec3& wi, const LobeStyle& style, co
         if (it != disks.end()) {
             const int cx = margin + int(it - disks.begin()) * (slot + margin) + (slot - res) / 2 + px, cy = top + py;
             const float cyan[3] = {0.3f, 0.9f, 1.0f};
-            for (int k = -3 * scale; k <= 3 * scale; ++k)
+            const int arm = std::max(3, font_px / 4);
+            for (int k = -arm; k <= arm; ++k)
                 for (const auto& [x, y] : {std::pair{cx + k, cy}, std::pair{cx, cy + k}})
                     if (x >= 0 && y >= 0 && x < W && y < H) std::copy(cyan, cyan + 3, img.at(x, y));
         }
@@ -212,17 +230,16 @@ Image lobe_picture(const LobeData& d, const Vec3& wi, const LobeStyle& style, co
         const double frac = double(i) / ticks;  // 0 at the top
         const double v = style.log ? peak * std::pow(10.0, -style.decades * frac) : peak * (1 - frac);
         const int y = top + int(frac * (res - 1));
-        draw_text(img, bx + bar_w + 2 * scale, std::clamp(y - 3 * scale, 0, H - 7 * scale), fmt::format("{:.1E}", v),
-                  scale, white);
+        text(bx + bar_w + gap, std::clamp(y - line / 2, 0, H - line), fmt::format("{:.1e}", v), white);
     }
     // The title, shortened with "..." when it does not fit.
     const int room = W - 2 * margin;
     std::string shown = title;
-    while (text_width(shown, scale) > room && shown.size() > 3) shown = shown.substr(0, shown.size() - 4) + "...";
-    draw_text(img, margin, margin, shown, scale, white);
-    draw_text(img, margin, text_top, info, scale, grey);
+    while (width(shown) > room && shown.size() > 3) shown = shortened(shown);
+    text(margin, margin, shown, white);
+    text(margin, text_top, info, grey);
     // The delta lobes, which the disks cannot show.
-    draw_text(img, margin, text_top + line, delta, scale, grey);
+    text(margin, text_top + line, delta, grey);
     return img;
 }
 
