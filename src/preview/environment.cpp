@@ -56,31 +56,49 @@ double smoothstep(double a, double b, double x) {
     return t * t * (3 - 2 * t);
 }
 
-// A rectangular soft box seen from the origin: half extents in tangent units.
+// A soft box seen from the origin: a rounded rectangle on the plane one unit
+// along dir, half extents in tangent units, its width horizontal. Its edge
+// fades over `soft` (in the same units) so reflections show a soft outline.
 struct SoftBox {
     Vec3 dir;
-    double half_w, half_h;
+    double half_w, half_h, soft;
     Spectrum radiance;
     double coverage(const Vec3& d) const {
-        const Frame f = Frame::from_normal(normalize(dir));
-        const double c = dot(d, f.n);
+        const Vec3 n = normalize(dir);
+        // Width along the horizon (x for a light straight overhead), height up the box.
+        const Vec3 across = std::abs(n.y) > 0.999 ? Vec3{1, 0, 0} : normalize(cross(Vec3{0, 1, 0}, n));
+        const Vec3 up = cross(n, across);
+        const double c = dot(d, n);
         if (c <= 0) return 0;
-        const double a = std::abs(dot(d, f.s) / c), b = std::abs(dot(d, f.t) / c);
-        const double edge = 0.02;
-        return (1 - smoothstep(half_w - edge, half_w + edge, a)) * (1 - smoothstep(half_h - edge, half_h + edge, b));
+        const double a = std::abs(dot(d, across) / c) / half_w, b = std::abs(dot(d, up) / c) / half_h;
+        // A superellipse |a|^4 + |b|^4 = 1: a rectangle with rounded corners.
+        const double r = std::sqrt(std::sqrt(a * a * a * a + b * b * b * b));
+        const double e = soft / std::min(half_w, half_h);
+        return 1 - smoothstep(1 - e, 1 + e, r);
     }
 };
 
+// The studio's layout; docs/render.md lists it. Camera at +z looking along
+// -z, +x to its right.
+const SoftBox kStudioBoxes[] = {
+    {{-1.0, 0.75, 1.0}, 0.55, 0.65, 0.10, Spectrum{3.9, 3.7, 3.4}},  // key: big, upper front-left, warm
+    {{1.0, 0.2, 0.55}, 0.50, 0.70, 0.12, Spectrum{0.95, 1.0, 1.1}},   // fill: big, dimmer, right, cool
+    {{0.3, 0.7, -1.0}, 1.10, 0.14, 0.06, Spectrum{2.6, 2.6, 2.6}},    // rim strip: behind and above
+    {{0.0, 1.0, 0.0}, 0.30, 0.30, 0.08, Spectrum{1.4, 1.4, 1.4}},     // top: straight overhead
+};
+
+// The cyclorama: a dark floor below the horizon, a bright band along it,
+// fading to a mid grey overhead.
+Spectrum studio_backdrop(double y) {
+    const double band = 0.30 * std::exp(-(y / 0.10) * (y / 0.10));
+    const double sky = 0.16 + 0.06 * (1 - smoothstep(0.0, 0.6, y));  // 0.22 at the horizon, 0.16 overhead
+    const double ground = 0.035 + 0.185 * smoothstep(-0.3, 0.0, y);  // meets the sky's 0.22 at the horizon
+    return Spectrum((y >= 0 ? sky : ground) + band);
+}
+
 Spectrum studio_radiance(const Vec3& d) {
-    // A dim grey cyclorama, brighter toward the top, darker below the horizon.
-    const double y = d.y;
-    Spectrum L = y > 0 ? Spectrum(0.10 + 0.25 * y) : Spectrum(0.10 + 0.04 * y);
-    static const SoftBox boxes[] = {
-        {{-1.0, 1.1, 1.0}, 0.35, 0.35, Spectrum{7.0, 6.8, 6.4}},   // key, upper left front
-        {{1.3, 0.25, 0.6}, 0.12, 0.5, Spectrum{1.6, 1.7, 1.9}},    // fill strip, right
-        {{0.2, 1.0, -1.1}, 0.6, 0.08, Spectrum{4.0, 4.0, 4.0}},    // rim strip, top back
-    };
-    for (const SoftBox& b : boxes) {
+    Spectrum L = studio_backdrop(d.y);
+    for (const SoftBox& b : kStudioBoxes) {
         const double c = b.coverage(d);
         if (c > 0) L = L * (1 - c) + b.radiance * c;
     }
