@@ -152,8 +152,29 @@ Environment Environment::from_spec(const std::string& spec) {
     }
 }
 
-Spectrum Environment::eval(const Vec3& d) const {
+Environment Environment::rotated(double radians) const {
+    Environment e = *this;
+    // Kept in (-pi, pi] so that whole turns give back exactly the original frame.
+    double a = std::remainder(rotation_ + radians, kTwoPi);
+    if (a <= -kPi) a += kTwoPi;
+    e.rotation_ = a;
+    e.cos_ = std::cos(a);
+    e.sin_ = std::sin(a);
+    return e;
+}
+
+// Rotation by +angle about +y takes the map's direction m to the world's
+// R m (right-handed: +x toward -z); a world direction reads the map at R^T d.
+Vec3 Environment::from_map(const Vec3& m) const {
+    return {cos_ * m.x + sin_ * m.z, m.y, -sin_ * m.x + cos_ * m.z};
+}
+Vec3 Environment::to_map(const Vec3& d) const {
+    return {cos_ * d.x - sin_ * d.z, d.y, sin_ * d.x + cos_ * d.z};
+}
+
+Spectrum Environment::eval(const Vec3& world) const {
     if (uniform_) return constant_;
+    const Vec3 d = to_map(world);
     double u = 0, v = 0;
     equirect_coords(d, u, v);
     // Nearest texel: the radiance is then exactly proportional to the sampling density.
@@ -177,16 +198,16 @@ EnvSample Environment::sample(double u1, double u2) const {
     dist_.sample(u1, u2, u, v, pdf_uv);
     const double sin_theta = std::sin(v * kPi);
     if (sin_theta <= 0 || pdf_uv <= 0) return s;
-    s.wi = equirect_direction(u, v);
+    s.wi = from_map(equirect_direction(u, v));
     s.pdf = pdf_uv / (2 * kPi * kPi * sin_theta);
     s.L = eval(s.wi);
     return s;
 }
 
-double Environment::pdf(const Vec3& d) const {
+double Environment::pdf(const Vec3& world) const {
     if (uniform_) return uniform_sphere_pdf();
     double u = 0, v = 0;
-    equirect_coords(d, u, v);
+    equirect_coords(to_map(world), u, v);
     const double sin_theta = std::sin(v * kPi);
     if (sin_theta <= 0) return 0;
     return dist_.pdf(u, v) / (2 * kPi * kPi * sin_theta);

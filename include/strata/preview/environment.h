@@ -5,6 +5,10 @@
 // World frame: +y is up; the camera looks along -z. Equirectangular (u, v):
 // v = theta / pi from +y, u = 0.5 + atan2(x, -z) / (2 pi), so the centre of
 // the image is the direction straight behind the preview object.
+//
+// An environment may be rotated about +y (for turntables): a positive angle
+// turns it counter-clockwise seen from above, so what lay toward +x moves
+// toward -z. eval, sample and pdf all see the rotated lighting.
 #pragma once
 
 #include <string>
@@ -35,10 +39,20 @@ public:
     EnvSample sample(double u1, double u2) const;
     double pdf(const Vec3& d) const;
     bool is_uniform() const { return uniform_; }
+    /// The un-rotated map (eval of direction d reads it at rotate(d, -rotation())).
     const Image& image() const { return img_; }
 
+    /// A copy turned by a further angle about +y (radians; see above).
+    Environment rotated(double radians) const;
+    /// The total rotation about +y, in (-pi, pi].
+    double rotation() const { return rotation_; }
+
 private:
+    Vec3 to_map(const Vec3& d) const;    // world direction -> the map's own frame
+    Vec3 from_map(const Vec3& d) const;  // and back
+
     bool uniform_ = true;
+    double rotation_ = 0, cos_ = 1, sin_ = 0;
     Spectrum constant_{1.0};
     Image img_;
     Distribution2D dist_;
