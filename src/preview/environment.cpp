@@ -5,7 +5,6 @@
 #include <stdexcept>
 
 #include "strata/constants.h"
-#include "strata/frame.h"
 #include "strata/sampling.h"
 
 namespace strata::preview {

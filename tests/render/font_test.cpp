@@ -157,7 +157,9 @@ TEST(Font, MissingOrBrokenFontFallsBackToTheBitmapFont) {
     }
     // Unset again: the default font comes back.
     const FontEnv env(nullptr);
-    if (have_default_font()) EXPECT_EQ(font_in_use(), default_font_path());
+    if (have_default_font()) {
+        EXPECT_EQ(font_in_use(), default_font_path());
+    }
 }
 
 TEST(Font, ToolRunsWithoutAFont) {
@@ -212,7 +214,9 @@ TEST(Font, SrgbImagesBlendInLinearLight) {
         EXPECT_NEAR(srgb.rgb[i], want, 2e-5) << i;
         partial += a > 0.05 && a < 0.95;
     }
-    if (have_default_font()) EXPECT_GT(partial, 0);  // anti-aliased
+    if (have_default_font()) {
+        EXPECT_GT(partial, 0);  // anti-aliased
+    }
     // Over grey: half coverage of white on a mid-grey (linear 0.2) is linear 0.6.
     Image grey(80, 40);
     const float g = float(1.055 * std::pow(0.2, 1 / 2.4) - 0.055);
