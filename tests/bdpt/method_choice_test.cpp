@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <string>
+#include <utility>
 
 #include "crosscheck/stack_grid.h"
 #include "strata/estimators.h"
@@ -56,9 +57,22 @@ TEST(MethodChoice, PicksBdptWhereItIsClearlyMoreEfficient) {
     EXPECT_EQ(c.diag.disagreements, 0u);
 }
 
+Stack test_material(const std::string& name) {
+    return Stack(load_material(std::string(STRATA_SOURCE_DIR) + "/tests/data/materials/" + name));
+}
+
 TEST(MethodChoice, PicksUniWhereItIsClearlyMoreEfficient) {
-    for (const char* name : {"semi-infinite.json", "lacquered-copper.json", "translucent-sheet.json"}) {
-        const MethodChoice c = choose_method(example(name));
+    // The sheet with rough (alpha 0.2) interfaces is the translucent-sheet
+    // example as it was before it became a frosted sheet of alpha 0.05; on
+    // that one the pilots put bdpt slightly ahead (bdpt_over_uni 1.23), so it
+    // is no decisive case for either estimator.
+    const std::pair<const char*, Stack> stacks[] = {
+        {"semi-infinite", example("semi-infinite.json")},
+        {"lacquered copper", example("lacquered-copper.json")},
+        {"rough diffusing sheet", test_material("rough-diffusing-sheet.json")},
+    };
+    for (const auto& [name, stack] : stacks) {
+        const MethodChoice c = choose_method(stack);
         EXPECT_EQ(c.method, Method::Uni) << name;
         EXPECT_LT(c.bdpt_over_uni, 0.7) << name;
     }

@@ -176,7 +176,7 @@ TEST(Directions, UnnormalisedAreNormalisedAndInvalidGiveNothing) {
             EXPECT_TRUE(both.f.is_black());
             sampled += bool(both.sample);
         }
-        EXPECT_GT(sampled, 8) << method_name(m);  // ~35% of rough-plastic walks return (the rest are absorbed)
+        EXPECT_GT(sampled, 8) << method_name(m);  // ~70% of rough-plastic walks return at 40 deg (the rest are absorbed)
     }
     static_assert(noexcept(bsdf.eval(wi, wo, a)) && noexcept(bsdf.sample(wo, a)) &&
                   noexcept(bsdf.sample(wo, 0.5, 0.5, 0.5)) && noexcept(bsdf.pdf(wo, wi)) &&
