@@ -62,10 +62,10 @@ Stack test_material(const std::string& name) {
 }
 
 TEST(MethodChoice, PicksUniWhereItIsClearlyMoreEfficient) {
-    // The sheet with rough (alpha 0.2) interfaces is the translucent-sheet
-    // example as it was before it became a frosted sheet of alpha 0.05; on
-    // that one the pilots put bdpt slightly ahead (bdpt_over_uni 1.23), so it
-    // is no decisive case for either estimator.
+    // The diffusing sheet (g 0.6, warm albedo) is the translucent-sheet
+    // example as it was before it became a frosted sheet (g 0.85, albedo
+    // 0.97); on the frosted one the pilots give bdpt_over_uni 0.84, so it is
+    // no decisive case for either estimator.
     const std::pair<const char*, Stack> stacks[] = {
         {"semi-infinite", example("semi-infinite.json")},
         {"lacquered copper", example("lacquered-copper.json")},

@@ -48,7 +48,10 @@ TEST(LobePicture, OpaqueStacksGetOneDiskAndTheSameTextSize) {
     const Image b = lobe_picture(sheet, wi, LobeStyle{}, "A");
     EXPECT_EQ(a.height, b.height);  // same text size and layout height
     EXPECT_LT(a.width, b.width);    // one disk fewer
-    EXPECT_GE(sheet.max_channel, sheet.max_value);
+    // The largest channel is at least the channel mean; for a grey material they
+    // are equal up to rounding (max_value sums per-sample channel means, rgb sums
+    // the channels), so allow for rounding: 1e-14 relative, far below any real gap.
+    EXPECT_GE(sheet.max_channel, sheet.max_value * (1 - 1e-14));
 }
 
 TEST(LobePicture, TrueColourKeepsThePixelsHue) {

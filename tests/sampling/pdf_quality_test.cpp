@@ -78,7 +78,7 @@ void expect_close_on_the_examples(const BSDFOptions& options, double bound, cons
 }
 
 TEST(PdfQuality, L1DistanceToTheSampledDensityOnTheExamples) {
-    expect_close_on_the_examples({}, 0.35, "default");  // measured 0.12-0.27 (noise floor 0.05-0.09)
+    expect_close_on_the_examples({}, 0.35, "default");  // measured 0.12-0.31 (noise floor 0.04-0.09)
 }
 
 TEST(PdfQuality, LargerFitIsCloser) {
