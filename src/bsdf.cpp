@@ -166,6 +166,19 @@ double LocalBSDF::delta_probability(const Vec3& wo) const noexcept {
     return o.ok ? material_.pdf_model().delta_probability(o.w) : 0.0;
 }
 
+std::optional<LocalBSDF::EntranceReflection> LocalBSDF::entrance_reflection(const Vec3& wo,
+                                                                             TransportMode mode) const noexcept {
+    const Local o = local(wo);
+    if (!o.ok) return std::nullopt;
+    const Interface& entrance = stack_.interface(o.w.z > 0 ? 0 : stack_.num_interfaces() - 1);
+    if (!entrance.delta()) return std::nullopt;
+    // The walk's own first event with uc = 0: the reflection whenever it can
+    // be chosen, so the lobe rule stays the interface's.
+    const auto s = entrance.sample(o.w, 0.0, 0.5, 0.5, mode, Lobes::All);
+    if (!s || !s->delta || !(s->pdf > 0) || s->wi.z * o.w.z <= 0) return std::nullopt;
+    return EntranceReflection{mirrored(s->wi, o.flip), s->f * std::abs(s->wi.z), std::min(1.0, s->pdf)};
+}
+
 PdfModel::Albedo LocalBSDF::albedo(const Vec3& wo) const noexcept {
     const Local o = local(wo);
     return o.ok ? material_.albedo_model().albedo(o.w) : PdfModel::Albedo{};

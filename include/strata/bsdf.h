@@ -87,6 +87,20 @@ public:
                                      TransportMode mode = TransportMode::Radiance) const noexcept;
     double pdf(const Vec3& wo, const Vec3& wi, TransportMode mode = TransportMode::Radiance) const noexcept;
     double delta_probability(const Vec3& wo) const noexcept;
+    /// The delta reflection of the interface that wo meets first, when that
+    /// interface is smooth and reflects: the mirror direction, its
+    /// reflectance R, and the probability p with which sample() takes it at
+    /// the entrance. sample(wo, uc, u1, u2) with uc >= p never takes it, and
+    /// then weighs the rest by 1 / (1 - p). A renderer can therefore split:
+    /// trace wi with weight R, and sample(wo, p + (1 - p) u, ...) with its
+    /// weight times 1 - p; the sum is unbiased (docs/render.md, "Splitting").
+    struct EntranceReflection {
+        Vec3 wi;
+        Spectrum R{0.0};
+        double probability = 0;
+    };
+    std::optional<EntranceReflection> entrance_reflection(const Vec3& wo,
+                                                          TransportMode mode = TransportMode::Radiance) const noexcept;
     PdfModel::Albedo albedo(const Vec3& wo) const noexcept;
     struct EvalAndSample {
         Spectrum f{0.0};                  ///< eval estimate toward wi_light
@@ -163,6 +177,11 @@ public:
     }
     /// Share of sample() results for wo that are delta (fully specular).
     double delta_probability(const Vec3& wo) const noexcept { return at(stack_).delta_probability(wo); }
+    /// The entrance's own delta reflection, for splitting (LocalBSDF::entrance_reflection).
+    std::optional<LocalBSDF::EntranceReflection> entrance_reflection(
+        const Vec3& wo, TransportMode mode = TransportMode::Radiance) const noexcept {
+        return at(stack_).entrance_reflection(wo, mode);
+    }
     /// Directional albedo seen from wo (a denoiser's albedo AOV, pbrt's rho):
     /// the integral of f(wi, wo) |cos wi| over wi on wo's side (R) and on the
     /// other side (T), delta lobes included. Deterministic, a table lookup:
