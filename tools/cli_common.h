@@ -73,5 +73,6 @@ void register_export(CLI::App& app);
 void register_import(CLI::App& app);
 void register_bake(CLI::App& app);
 void register_normalize(CLI::App& app);
+void register_sheet(CLI::App& app);
 
 }  // namespace strata::cli

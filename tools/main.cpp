@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
     strata::cli::register_sample(app);
     strata::cli::register_pdf(app);
     strata::cli::register_render(app);
+    strata::cli::register_sheet(app);
     strata::cli::register_lobe(app);
     strata::cli::register_slice(app);
     strata::cli::register_export(app);

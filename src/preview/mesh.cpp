@@ -395,6 +395,12 @@ TriangleMesh TriangleMesh::from_triangles(std::vector<Vec3> positions, std::vect
     return TriangleMesh(build(source, std::move(raw)));
 }
 
+double TriangleMesh::lowest_y() const {
+    double y = 1;
+    for (const std::uint32_t i : impl_->indices) y = std::min(y, double(impl_->vertex(i).y));
+    return y;
+}
+
 std::size_t TriangleMesh::triangle_count() const { return impl_->indices.size() / 3; }
 
 std::optional<MeshHit> TriangleMesh::intersect(const Vec3& o, const Vec3& d, double tmin, double tmax) const {

@@ -52,6 +52,9 @@ public:
     /// Whether any hit has tmin < t < tmax; the same test as intersect.
     bool occluded(const Vec3& o, const Vec3& d, double tmin, double tmax) const;
     std::size_t triangle_count() const;
+    /// The lowest y of the (normalised) mesh's triangles, where a floor under
+    /// it goes. A pass over the triangles: call it once.
+    double lowest_y() const;
 
     struct Impl;  // in mesh.cpp: Embree's scene and the buffers it shares (public for its callbacks)
 

@@ -6,9 +6,19 @@
 // Determinism: every pixel owns a PCG32 stream (seed, pixel index) and its
 // samples are summed in order, so the image depends on the seed alone, never
 // on the thread count or the tile schedule.
+//
+// Splitting: at the first vertex of a camera path on the material, a smooth
+// entrance's delta reflection is traced deterministically and the rest of the
+// BSDF sampled without it, instead of a Fresnel coin flip choosing one.
+//
+// Adaptive sampling (noise > 0): a pilot of pilot_spp samples per pixel, from
+// a stream of its own, sets each pixel's count; the image is the mean of that
+// many fresh samples, so the count never depends on the samples averaged and
+// the image stays unbiased. The pilot's samples are not in the image.
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "strata/bsdf.h"
@@ -26,7 +36,13 @@ struct RenderSettings {
     int threads = 0;  ///< 0 = all cores
     std::uint64_t seed = 1;
     Method method = Method::Uni;
-    SceneKind scene = SceneKind::Sphere;
+    SceneKind scene = SceneKind::Ball;
+    bool backdrop = true;          ///< false: the scene's ground, floor or wall removed
+    double core_albedo = 0.18;     ///< the shader ball's reference core
+    std::shared_ptr<const TriangleMesh> mesh;  ///< replaces the sphere or the ball when set
+    bool split_delta = true;       ///< splitting of the entrance's delta reflection (unbiased either way)
+    double noise = 0;              ///< adaptive: target relative standard error per pixel (0 = off: spp everywhere)
+    int pilot_spp = 16;            ///< adaptive: pilot samples per pixel (spent on the decision only)
     int max_bounces = 0;  ///< 0 = unlimited (Russian roulette only); otherwise a biased cap
     int bsdf_evals = 1;   ///< eval estimates averaged per environment sample (noise of the stochastic eval)
     PdfModelOptions pdf;  ///< fit of the MIS pdf (once per render)
@@ -43,6 +59,9 @@ struct RenderStats {
     std::uint64_t shading_points = 0;  ///< path vertices on the layered object
     std::uint64_t bsdf_queries = 0;    ///< eval estimates + sample walks at those vertices
     std::uint64_t bounce_capped = 0;   ///< paths stopped by max_bounces (bias)
+    double mean_spp = 0;               ///< samples per pixel in the image, averaged (spp unless adaptive)
+    std::uint64_t pilot_samples = 0;   ///< adaptive: samples spent on the pilot
+    double converged_fraction = 1;     ///< adaptive: pixels whose count met the target under the spp cap
     double bsdf_queries_per_shading_point() const {
         return shading_points ? double(bsdf_queries) / double(shading_points) : 0.0;
     }
@@ -52,6 +71,7 @@ struct RenderResult {
     Image image;                   ///< linear radiance, mean per pixel
     std::vector<float> coverage;   ///< per pixel: fraction of samples whose primary ray hits the object
     Image object_radiance;         ///< per pixel: mean radiance over the samples that hit the object
+    std::vector<std::uint32_t> samples;  ///< per pixel: samples in its mean
     RenderStats stats;
 };
 
