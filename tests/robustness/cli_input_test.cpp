@@ -200,6 +200,18 @@ std::vector<Case> bad_arguments() {
     v.push_back({"albedo negative samples", {"albedo", kGood, "--theta", "10", "-n", "-1"}, "--samples"});
     const std::string out = (scratch() / "out").string();
     v.push_back({"render unknown view", {"render", kGood, "-o", (scratch() / "x.png").string(), "--view", "filmic"}, "--view"});
+    const std::string png = (scratch() / "x.png").string();
+    v.push_back({"render unknown scene", {"render", kGood, "-o", png, "--scene", "teapot"}, "--scene"});
+    v.push_back({"render noise 5", {"render", kGood, "-o", png, "--noise", "5"}, "--noise"});
+    v.push_back({"render noise NaN", {"render", kGood, "-o", png, "--noise", "nan"}, "--noise"});
+    v.push_back({"render core albedo 2", {"render", kGood, "-o", png, "--core-albedo", "2"}, "--core-albedo"});
+    v.push_back({"render negative turntable", {"render", kGood, "-o", png, "--turntable", "-1"}, "--turntable"});
+    v.push_back({"render mesh in the pane", {"render", kGood, "-o", png, "--scene", "pane", "--mesh", kGood}, "--mesh"});
+    v.push_back({"render missing mesh", {"render", kGood, "-o", png, "--mesh", (scratch() / "none.obj").string()}, "none.obj"});
+    v.push_back({"render mesh without faces", {"render", kGood, "-o", png, "--mesh", write_file("nofaces.obj", "v 0 0 0\nv 1 0 0\n").string()}, "nofaces.obj"});
+    v.push_back({"sheet without -o", {"sheet", kGood}, "-o"});
+    v.push_back({"sheet to an EXR", {"sheet", kGood, "-o", (scratch() / "x.exr").string()}, ".png"});
+    v.push_back({"sheet with a bad material", {"sheet", kGood, write_file("sheetbad.json", "{\"layers\": 3}").string(), "-o", png}, "sheetbad.json"});
     v.push_back({"bake without -o", {"bake", kGood}, "-o"});
     v.push_back({"bake resolution 1", {"bake", kGood, "-o", (scratch() / "x.mbsdf").string(), "--resolution", "1,4"}, "--resolution"});
     v.push_back({"bake --check on JSON", {"bake", "--check", kGood}, "not a valid MBSDF"});

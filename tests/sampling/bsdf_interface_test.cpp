@@ -73,8 +73,13 @@ TEST(BSDFFlags, NamedStacks) {
     // A smooth coat over a diffuse base: specular and diffuse reflection.
     EXPECT_EQ(unsigned(stack_flags(example("plastic"))),
               unsigned(BSDFFlags::Reflection | BSDFFlags::Specular | BSDFFlags::Diffuse));
-    // The translucent sheet transmits, through rough interfaces and a scattering slab.
+    // The translucent sheet: smooth faces around a scattering slab, so
+    // specular reflection and straight-through transmission, and diffuse both ways.
     EXPECT_EQ(unsigned(stack_flags(example("translucent-sheet"))),
+              unsigned(BSDFFlags::Reflection | BSDFFlags::Transmission | BSDFFlags::Specular | BSDFFlags::Diffuse));
+    // Round 1's sheet transmits through rough interfaces and a scattering slab: glossy, no specular.
+    EXPECT_EQ(unsigned(stack_flags(Stack(load_material(std::string(STRATA_SOURCE_DIR) +
+                                                       "/tests/data/materials/rough-diffusing-sheet.json")))),
               unsigned(BSDFFlags::Reflection | BSDFFlags::Transmission | BSDFFlags::Glossy | BSDFFlags::Diffuse));
     // Coated gold: a glossy coat, an absorbing slab, a rough conductor: glossy reflection only.
     EXPECT_EQ(unsigned(stack_flags(example("coated-gold"))), unsigned(BSDFFlags::Reflection | BSDFFlags::Glossy));

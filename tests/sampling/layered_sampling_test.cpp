@@ -26,6 +26,11 @@ namespace {
 Stack example(const std::string& name) {
     return Stack(load_material(std::string(STRATA_SOURCE_DIR) + "/examples/materials/" + name + ".json"));
 }
+// The translucent sheet of round 1, whose interfaces are rough (alpha 0.2):
+// the example is now a smooth-faced sheet, with delta lobes.
+Stack rough_sheet() {
+    return Stack(load_material(std::string(STRATA_SOURCE_DIR) + "/tests/data/materials/rough-diffusing-sheet.json"));
+}
 
 // Small fits keep the tests fast; the tests hold for any fit.
 BSDFOptions quick_options() {
@@ -82,8 +87,8 @@ void weighted_histogram_check(const Stack& stack, const Vec3& wo, bool stratifie
 TEST(WeightedHistogram, RoughPlastic) { weighted_histogram_check(example("rough-plastic"), direction_from_degrees(40, 0)); }
 TEST(WeightedHistogram, SmoothCoatPlastic) { weighted_histogram_check(example("plastic"), direction_from_degrees(60, 0)); }
 TEST(WeightedHistogram, TranslucentSheetBothSides) {
-    weighted_histogram_check(example("translucent-sheet"), direction_from_degrees(30, 0));
-    weighted_histogram_check(example("translucent-sheet"), direction_from_degrees(135, 90));
+    weighted_histogram_check(rough_sheet(), direction_from_degrees(30, 0));
+    weighted_histogram_check(rough_sheet(), direction_from_degrees(135, 90));
 }
 TEST(WeightedHistogram, CoatedGold) { weighted_histogram_check(example("coated-gold"), direction_from_degrees(20, 0)); }
 // Importance mode, where it differs from radiance: transmission between
@@ -96,8 +101,7 @@ TEST(WeightedHistogram, ImportanceModeSamplesTheAdjoint) {
     for (const Vec3& wo : {direction_from_degrees(30, 0), direction_from_degrees(140, 90)})
         weighted_histogram_check(into_glass, wo, false, TransportMode::Importance);
     weighted_histogram_check(into_glass, direction_from_degrees(30, 0), true, TransportMode::Importance);
-    weighted_histogram_check(example("translucent-sheet"), direction_from_degrees(135, 90), false,
-                             TransportMode::Importance);
+    weighted_histogram_check(rough_sheet(), direction_from_degrees(135, 90), false, TransportMode::Importance);
 }
 
 // The two modes are different answers there. Seen from air above glass, the
@@ -362,8 +366,8 @@ TEST(Delta, SmoothCoatPutsTheFresnelFractionIntoTheDeltaLobe) {
 }
 
 TEST(Delta, NoDeltaSamplesWithoutADeltaLobe) {
-    for (const char* name : {"rough-plastic", "semi-infinite", "translucent-sheet"}) {
-        const LayeredBSDF bsdf(example(name), quick_options());
+    for (const char* name : {"rough-plastic", "semi-infinite", "rough-diffusing-sheet"}) {
+        const LayeredBSDF bsdf(std::string(name) == "rough-diffusing-sheet" ? rough_sheet() : example(name), quick_options());
         Rng rng(4, 4);
         for (int i = 0; i < 20000; ++i) {
             const auto s = bsdf.sample(direction_from_degrees(30, 0), rng);
