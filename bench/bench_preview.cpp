@@ -6,7 +6,11 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+
+#include "strata/constants.h"
 #include "strata/material_io.h"
+#include "strata/preview/mesh.h"
 #include "strata/preview/render.h"
 
 namespace {
@@ -73,5 +77,43 @@ void BM_AdaptiveToNoise(benchmark::State& state) {
     state.counters["converged"] = st.converged_fraction;
 }
 BENCHMARK(BM_AdaptiveToNoise)->ArgsProduct({{0, 1, 2}, {1, 5}})->Unit(benchmark::kSecond)->Iterations(1)->MeasureProcessCPUTime();
+
+// Triangle meshes: building Embree's BVH, and one incoherent ray, on a UV
+// sphere of rings x 2 rings (4 rings (rings - 1) triangles: 101,760 at 160).
+strata::preview::TriangleMesh uv_sphere(int rings) {
+    std::vector<strata::Vec3> p;
+    std::vector<std::array<int, 3>> tris;
+    const int segs = 2 * rings;
+    for (int i = 0; i <= rings; ++i)
+        for (int j = 0; j <= segs; ++j) {
+            const double theta = strata::kPi * i / rings, phi = strata::kTwoPi * j / segs;
+            p.push_back({std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi)});
+        }
+    for (int i = 0; i < rings; ++i)
+        for (int j = 0; j < segs; ++j) {
+            const int a = i * (segs + 1) + j, b = a + 1, c = a + segs + 1, d = c + 1;
+            if (i > 0) tris.push_back({a, b, c});
+            if (i < rings - 1) tris.push_back({b, d, c});
+        }
+    return strata::preview::TriangleMesh::from_triangles(std::move(p), std::move(tris));
+}
+
+void BM_MeshBuild(benchmark::State& state) {
+    for (auto _ : state) benchmark::DoNotOptimize(uv_sphere(int(state.range(0))).triangle_count());
+}
+BENCHMARK(BM_MeshBuild)->Arg(160)->Unit(benchmark::kMillisecond);
+
+void BM_MeshIntersect(benchmark::State& state) {
+    const auto mesh = uv_sphere(160);
+    strata::Rng rng(5, 6);
+    for (auto _ : state) {
+        // A ray from a random point on a sphere of radius 3 toward a random point within the unit ball's bound.
+        const double z = 2 * rng.next() - 1, phi = strata::kTwoPi * rng.next(), r = std::sqrt(1 - z * z);
+        const strata::Vec3 o{3 * r * std::cos(phi), 3 * z, 3 * r * std::sin(phi)};
+        const strata::Vec3 t{rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5};
+        benchmark::DoNotOptimize(mesh.intersect(o, t - o, 0, 1e30));
+    }
+}
+BENCHMARK(BM_MeshIntersect);
 
 }  // namespace

@@ -8,7 +8,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -541,29 +540,6 @@ TEST(MeshQueries, MovedMeshStillAnswers) {
     const auto back = b.intersect({0, 0, 3}, {0, 0, -1}, 2.5, kInf);
     ASSERT_TRUE(back);
     EXPECT_NEAR(back->t, 4, 1e-6);
-}
-
-// Not a check: the numbers for the report (build time and cost per ray of a
-// ~100k-triangle sphere on this machine).
-TEST(MeshTiming, BuildAndQueryCost) {
-    const UvSphere s = make_uv_sphere(160, 320);
-    using Clock = std::chrono::steady_clock;
-    const auto t0 = Clock::now();
-    const TriangleMesh mesh = TriangleMesh::from_triangles(s.positions, s.tris, s.normals, s.uvs);
-    const auto t1 = Clock::now();
-    const std::vector<TestRay> rays = outside_rays(200000, 9);
-    int hits = 0;
-    const auto t2 = Clock::now();
-    for (const TestRay& r : rays) hits += mesh.intersect(r.o, r.d, 0, kInf).has_value();
-    const auto t3 = Clock::now();
-    int blocked = 0;
-    for (const TestRay& r : rays) blocked += mesh.occluded(r.o, r.d, 0, kInf);
-    const auto t4 = Clock::now();
-    auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
-    std::printf("%zu triangles: build %.1f ms; intersect %.0f ns/ray, occluded %.0f ns/ray (%zu rays, %d hits)\n",
-                mesh.triangle_count(), ms(t0, t1), 1e6 * ms(t2, t3) / rays.size(), 1e6 * ms(t3, t4) / rays.size(),
-                rays.size(), hits);
-    EXPECT_EQ(hits, blocked);
 }
 
 }  // namespace
