@@ -121,10 +121,14 @@ namespace {
 // What the filter needs to decide a candidate in double precision. The
 // Embree context comes first, so the pointer Embree hands back is ours.
 struct QueryContext {
-    RTCIntersectContext rtc;
+    RTCIntersectContext rtc;  // first: the filter casts Embree's context pointer back to the whole
     const TriangleMesh::Impl* mesh;
     Vec3 o, d;
     double tmin, tmax;
+    QueryContext(const TriangleMesh::Impl* m, const Vec3& o_, const Vec3& d_, double tmin_, double tmax_)
+        : mesh(m), o(o_), d(d_), tmin(tmin_), tmax(tmax_) {
+        rtcInitIntersectContext(&rtc);
+    }
 };
 
 // Embree tests in float with a slightly wider interval; this keeps only the
@@ -405,13 +409,7 @@ std::size_t TriangleMesh::triangle_count() const { return impl_->indices.size() 
 
 std::optional<MeshHit> TriangleMesh::intersect(const Vec3& o, const Vec3& d, double tmin, double tmax) const {
     if (!valid_query(o, d, tmin, tmax)) return std::nullopt;
-    QueryContext q;
-    rtcInitIntersectContext(&q.rtc);
-    q.mesh = impl_.get();
-    q.o = o;
-    q.d = d;
-    q.tmin = tmin;
-    q.tmax = tmax;
+    QueryContext q(impl_.get(), o, d, tmin, tmax);
     RTCRayHit rh = make_ray(o, d, tmin, tmax);
     rtcIntersect1(impl_->scene.get(), &q.rtc, &rh);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
@@ -463,13 +461,7 @@ std::optional<MeshHit> TriangleMesh::intersect(const Vec3& o, const Vec3& d, dou
 
 bool TriangleMesh::occluded(const Vec3& o, const Vec3& d, double tmin, double tmax) const {
     if (!valid_query(o, d, tmin, tmax)) return false;
-    QueryContext q;
-    rtcInitIntersectContext(&q.rtc);
-    q.mesh = impl_.get();
-    q.o = o;
-    q.d = d;
-    q.tmin = tmin;
-    q.tmax = tmax;
+    QueryContext q(impl_.get(), o, d, tmin, tmax);
     RTCRayHit rh = make_ray(o, d, tmin, tmax);
     rtcOccluded1(impl_->scene.get(), &q.rtc, &rh.ray);
     // Embree marks an occluded ray by setting tfar to -inf.
