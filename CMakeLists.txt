@@ -111,6 +111,10 @@ if(STRATA_BUILD_CLI)
                         CXX_EXTENSIONS OFF)
   target_link_libraries(strata PRIVATE strata_core strata_preview CLI11::CLI11 fmt::fmt TBB::tbb)
   target_compile_options(strata PRIVATE -Wall -Wextra)
+  # CLI11 is header-only: every file that registers options compiles its
+  # code again (about 40 s a file under the sanitizers). One unity
+  # translation unit for the commands compiles it once.
+  set_target_properties(strata PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
   # `strata slice --plot` runs plot_slice.py from the source tree, or once
   # installed from <prefix>/share/strata.
   target_compile_definitions(strata PRIVATE STRATA_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts"
