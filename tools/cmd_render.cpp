@@ -21,11 +21,6 @@ struct RenderArgs {
     bool json = false;
 };
 
-bool has_png_extension(const std::string& path) {
-    const auto ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
-    return ext == ".png" || ext == ".PNG";
-}
-
 void run_render(const RenderArgs& a) {
     using namespace strata::preview;
     if (a.output.empty() && a.exr.empty()) throw UsageError("-o/--output or --exr: give an output file");

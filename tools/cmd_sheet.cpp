@@ -39,8 +39,7 @@ std::string label_for(const std::string& path) {
 void run_sheet(SheetArgs a) {
     using namespace strata::preview;
     if (a.output.empty()) throw UsageError("-o/--output: give the sheet's .png file");
-    if (has_exr_extension(a.output) || a.output.size() < 4 ||
-        (a.output.substr(a.output.size() - 4) != ".png" && a.output.substr(a.output.size() - 4) != ".PNG"))
+    if (!has_png_extension(a.output))
         throw UsageError(fmt::format("-o: expected a file ending in .png, got \"{}\"", a.output));
     const int n = int(a.materials.size());
     if (a.columns < 0 || a.columns > 64) throw UsageError(fmt::format("--columns: expected 1 to 64 (0 = automatic), got {}", a.columns));

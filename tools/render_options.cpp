@@ -159,6 +159,11 @@ nlohmann::json render_json(const RenderSetup& setup, const RenderOptions& o, con
             {"textured", material.textured()}};
 }
 
+bool has_png_extension(const std::string& path) {
+    const auto ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
+    return ext == ".png" || ext == ".PNG";
+}
+
 std::string frame_path(const std::string& path, int k, int n) {
     const auto dot = path.find_last_of('.');
     const auto slash = path.find_last_of('/');
