@@ -82,6 +82,18 @@ Hit unit_sphere_hit(const Ray& r, double t) {
     return h;
 }
 
+// A point of the scenery: one-sided Lambertian, facing n.
+Hit diffuse_hit(double t, const Vec3& p, const Vec3& n, double albedo) {
+    Hit h;
+    h.object = Hit::Object::Diffuse;
+    h.t = t;
+    h.p = p;
+    h.n = n;
+    h.frame = Frame::from_normal(n);
+    h.albedo = Spectrum(albedo);
+    return h;
+}
+
 void keep_nearest(std::optional<Hit>& best, const Hit& h) {
     if (!best || h.t < best->t) best = h;
 }
@@ -205,14 +217,8 @@ std::optional<Hit> Scene::intersect_object(const Ray& r) const {
             if (sphere_roots(r, kCoreRadius, t0, t1)) {
                 const double t = t0 > kEps ? t0 : t1;
                 if (t > kEps && (!best || t < best->t)) {
-                    Hit h;
-                    h.object = Hit::Object::Diffuse;
-                    h.t = t;
-                    h.p = r.o + r.d * t;
-                    h.n = normalize(h.p);
-                    h.frame = Frame::from_normal(h.n);
-                    h.albedo = Spectrum(opt_.core_albedo);
-                    best = h;
+                    const Vec3 p = r.o + r.d * t;
+                    best = diffuse_hit(t, p, normalize(p), opt_.core_albedo);
                 }
             }
             return best;
@@ -265,30 +271,17 @@ std::optional<Hit> Scene::intersect_backdrop(const Ray& r) const {
         if (!(t > kEps)) return best;
         const Vec3 p = r.o + r.d * t;
         if (std::abs(p.x) > kWallHalfW || p.y < kWallBottom || p.y > kWallTop) return best;
-        Hit h;
-        h.object = Hit::Object::Diffuse;
-        h.t = t;
-        h.p = {p.x, p.y, kWallZ};
-        h.n = {0, 0, 1};
-        h.frame = Frame::from_normal(h.n);
-        h.albedo = Spectrum(checker(p.x, p.y, kWallSquare, 0.08, 0.8));
-        best = h;
+        best = diffuse_hit(t, {p.x, p.y, kWallZ}, {0, 0, 1}, checker(p.x, p.y, kWallSquare, 0.08, 0.8));
         return best;
     }
     const double floor_y = floor_y_;
     if (r.d.y >= 0) return best;
     const double t = (floor_y - r.o.y) / r.d.y;
     if (!(t > kEps)) return best;
-    Hit h;
-    h.object = Hit::Object::Diffuse;
-    h.t = t;
-    h.p = r.o + r.d * t;
-    h.p.y = floor_y;
-    h.n = {0, 1, 0};
-    h.frame = Frame::from_normal(h.n);
+    Vec3 p = r.o + r.d * t;
+    p.y = floor_y;
     // Round 1's soft checker in the sphere scene, so reflections read; a plain floor elsewhere.
-    h.albedo = Spectrum(opt_.kind == SceneKind::Sphere ? checker(h.p.x, h.p.z, 1 / 1.5, 0.42, 0.55) : kNeutralFloor);
-    best = h;
+    best = diffuse_hit(t, p, {0, 1, 0}, opt_.kind == SceneKind::Sphere ? checker(p.x, p.z, 1 / 1.5, 0.42, 0.55) : kNeutralFloor);
     return best;
 }
 
