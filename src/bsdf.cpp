@@ -13,18 +13,6 @@ namespace strata {
 
 namespace {
 
-// splitmix64's finaliser: a good 64-bit mix of the bits it is given.
-std::uint64_t mix64(std::uint64_t x) {
-    x += 0x9e3779b97f4a7c15ULL;
-    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-    return x ^ (x >> 31);
-}
-std::uint64_t hash_doubles(std::initializer_list<double> values) {
-    std::uint64_t h = 0;
-    for (double v : values) h = mix64(h ^ std::bit_cast<std::uint64_t>(v == 0 ? 0.0 : v));
-    return h;
-}
 double unit_interval(double u) {
     constexpr double kBelowOne = 0x1.fffffffffffffp-1;
     return u >= 0 ? std::min(u, kBelowOne) : 0.0;  // NaN and negatives to 0

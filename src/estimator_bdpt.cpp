@@ -28,13 +28,14 @@ struct EndEval {
     Spectrum f{0.0};
     double pdf = 0, pdf_rev = 0;
 };
-inline EndEval evaluate_end(const Stack& stack, const Vertex& v, const Vec3& w_in, const Vec3& w_out, TransportMode mode) {
+inline EndEval evaluate_end(const Stack& stack, const Vertex& v, const Vec3& w_in, const Vec3& w_out, TransportMode mode,
+                            Rng& rng) {
     if (v.medium()) {
         // The phase function depends on the angle only, and it is its own density.
         const double p = stack.slab(v.slab).phase.eval(w_in, w_out);
         return {Spectrum(p), p, p};
     }
-    const InterfaceEval e = stack.interface(v.iface).evaluate(-w_in, w_out, mode, v.lobes, v.lobes);
+    const InterfaceEval e = stack.interface(v.iface).evaluate(-w_in, w_out, mode, v.lobes, v.lobes, rng);
     return {e.f, e.pdf_fwd, e.pdf_rev};
 }
 
@@ -127,7 +128,7 @@ void trace_subpath(const Stack& stack, const Vec3& w_start, TransportMode mode, 
 namespace {
 // The body of connect(), inlined into the estimator's O(n_i n_o) loop.
 [[gnu::always_inline]] inline bool connect_pair(const Stack& stack, const Subpath& A, int s, const Subpath& B, int t,
-                                                int u, Connection& c, bool skip_black) {
+                                                int u, Connection& c, bool skip_black, Rng& rng) {
     // c is only written once the pair passes the geometric checks: most pairs
     // fail them, and they should cost no more than the checks.
     const Vertex& x = A[std::size_t(s - 1)];
@@ -148,7 +149,7 @@ namespace {
         fa = x.f_out;
         c.a = x.pdf_fwd_dir;
         c.rev_a = s >= 2 ? x.pdf_rev_dir : 0.0;
-        const EndEval e = evaluate_end(stack, y, y.w_in, -d, TransportMode::Importance);
+        const EndEval e = evaluate_end(stack, y, y.w_in, -d, TransportMode::Importance, rng);
         fb = e.f;
         c.b = e.pdf;
         c.rev_b = t >= 2 ? e.pdf_rev : 0.0;
@@ -156,7 +157,7 @@ namespace {
         fb = y.f_out;
         c.b = y.pdf_fwd_dir;
         c.rev_b = t >= 2 ? y.pdf_rev_dir : 0.0;
-        const EndEval e = evaluate_end(stack, x, x.w_in, d, TransportMode::Radiance);
+        const EndEval e = evaluate_end(stack, x, x.w_in, d, TransportMode::Radiance, rng);
         fa = e.f;
         c.a = e.pdf;
         c.rev_a = s >= 2 ? e.pdf_rev : 0.0;
@@ -176,9 +177,10 @@ namespace {
 }
 }  // namespace
 
-Connection connect(const Stack& stack, const Subpath& A, int s, const Subpath& B, int t, int u, bool skip_black) {
+Connection connect(const Stack& stack, const Subpath& A, int s, const Subpath& B, int t, int u, Rng& rng,
+                   bool skip_black) {
     Connection c;
-    connect_pair(stack, A, s, B, t, u, c, skip_black);
+    connect_pair(stack, A, s, B, t, u, c, skip_black, rng);
     return c;
 }
 
@@ -283,7 +285,7 @@ Spectrum estimate(const Stack& stack, const Vec3& wi, const Vec3& wo, Rng& rng, 
     if (!stack.transmissive() && (wi.z < 0 || wo.z < 0)) return f;
     // One-vertex paths: the entrance interface alone, when both sides share it.
     const int entrance = wo.z > 0 ? 0 : n - 1, exit = wi.z > 0 ? 0 : n - 1;
-    if (entrance == exit) f += stack.interface(entrance).f(wo, wi, TransportMode::Radiance);
+    if (entrance == exit) f += stack.interface(entrance).f(wo, wi, TransportMode::Radiance, rng);
     if (n == 1) return f;
 
     // Per-thread buffers: no allocation per sample once they have grown.
@@ -306,7 +308,7 @@ Spectrum estimate(const Stack& stack, const Vec3& wi, const Vec3& wo, Rng& rng, 
     for (int s = 1; s <= na; ++s)
         for (int t = 1; t <= nb; ++t)
             for (int u = 0; u < 2; ++u) {
-                if (!connect_pair(stack, A, s, B, t, u, c, true)) continue;
+                if (!connect_pair(stack, A, s, B, t, u, c, true, rng)) continue;
                 double w;
                 if (naive_weights) {
                     path_pdfs(A, B, s, t, c, P);

@@ -102,6 +102,7 @@ public:
     /// Presample the exit's connection direction (rough exit) or compute the
     /// fixed one (smooth exit), solve the chain for it, and the light at X.
     void prepare(Rng& rng) {
+        rng_ = &rng;
         const double uc = rng.next(), u1 = rng.next(), u2 = rng.next();
         const double eta_out = exit_top_ ? stack_.top_ior() : stack_.bottom_ior();
         if (exit_.delta()) {
@@ -112,7 +113,7 @@ public:
                 has_nee_ = true;
             }
         } else {
-            const auto ws = exit_.sample(w_target_, uc, u1, u2, adjoint(mode_), Lobes::Transmission);
+            const auto ws = exit_.sample(w_target_, uc, u1, u2, adjoint(mode_), Lobes::Transmission, &rng);
             if (ws && ws->pdf > 0 && ws->wi.z != 0) {
                 nee_weight_ = ws->f * (std::abs(ws->wi.z) / ws->pdf);
                 nee_pdf_ = per_momentum(ws->pdf, eta_exit_, ws->wi.z);
@@ -201,7 +202,7 @@ private:
         const Lobes lobe = wb.z * d.z > 0 ? Lobes::Reflection : Lobes::Transmission;
         if (!has(v.lobes, lobe)) return {};
         const InterfaceEval e =
-            stack_.interface(v.iface).evaluate(wb, d, mode_, v.lobes, light_lobes(v.iface).value_or(Lobes::All));
+            stack_.interface(v.iface).evaluate(wb, d, mode_, v.lobes, light_lobes(v.iface).value_or(Lobes::All), *rng_);
         return {e.f, per_momentum(e.pdf_fwd, eta, d.z), e.pdf_rev};
     }
 
@@ -257,7 +258,7 @@ private:
         if (!hit_.reaches(s.slab)) return;
         // The exit first: most directions cannot leave it (total internal reflection).
         const Vec3 de = -hit_.direction(stack_, exit_slab_, true);  // arriving at the exit
-        const InterfaceEval e = exit_.evaluate(-de, w_target_, mode_, Lobes::All, Lobes::Transmission);
+        const InterfaceEval e = exit_.evaluate(-de, w_target_, mode_, Lobes::All, Lobes::Transmission, *rng_);
         if (e.f.is_black()) return;
         const Spectrum C = hit_.weight(stack_, s.slab, v.z, toward_exit);
         if (C.is_black()) return;
@@ -288,7 +289,7 @@ private:
             if (!lobes) return;
             const Interface& I = stack_.interface(at);
             const double uc = rng.next(), u1 = rng.next(), u2 = rng.next();
-            const auto xs = I.sample(-arriving, uc, u1, u2, adjoint(mode_), *lobes);
+            const auto xs = I.sample(-arriving, uc, u1, u2, adjoint(mode_), *lobes, &rng);
             if (!xs || !(xs->pdf > 0) || xs->wi.z == 0) return;
             const int slab = slab_toward(stack_, at, xs->wi);
             if (slab < 0) return;
@@ -362,6 +363,8 @@ private:
     SpecularChain& hit_;
     LightEvents& light_;
     std::optional<ScatteredDirection>* sampled_;
+    // The walk's generator, for the estimates of stochastic interfaces (set by prepare()).
+    Rng* rng_ = nullptr;
     bool has_nee_ = false;
     Spectrum nee_weight_{0.0};  // the exit's adjoint weight f |cos| / p of the connection direction
     double nee_pdf_ = 0;        // the exit's density of it, per momentum
@@ -383,7 +386,7 @@ private:
 // entrance through delta layers only: the direction at the exit is fixed by
 // w_start, so their sum is exact (a direct term through the chain).
 Spectrum through_chain(const Stack& stack, const Vec3& w_start, const Vec3& w_target, TransportMode mode,
-                       SpecularChain& chain) {
+                       SpecularChain& chain, Rng& rng) {
     const int n = stack.num_interfaces(), m = stack.num_slabs();
     const bool top = w_start.z > 0;
     const Interface& entrance = stack.interface(top ? 0 : n - 1);
@@ -399,7 +402,7 @@ Spectrum through_chain(const Stack& stack, const Vec3& w_start, const Vec3& w_ta
     const Spectrum C = chain.weight(stack, last, stack.depth(exit_iface), true);
     if (C.is_black()) return C;
     const Vec3 d = chain.direction(stack, last, true);
-    return in * C * exit.f(-d, w_target, mode);
+    return in * C * exit.f(-d, w_target, mode, rng);
 }
 
 }  // namespace
@@ -421,13 +424,13 @@ Spectrum walk_with_nee(const Stack& stack, const Vec3& w_start, const Vec3& w_ta
     if (!stack.transmissive() && (!start_top || !exit_top)) return f;
     const int entrance = start_top ? 0 : n - 1, exit = exit_top ? 0 : n - 1;
     // Direct term: the entrance's own non-delta lobe when it is also the exit.
-    if (entrance == exit) f += stack.interface(entrance).f(w_start, w_target, mode);
+    if (entrance == exit) f += stack.interface(entrance).f(w_start, w_target, mode, rng);
     if (n == 1 && !sampled) return f;
 
     // Per-thread chain storage: no allocation per sample once grown.
     thread_local SpecularChain nee_chain, hit_chain;
     thread_local UniEstimator::LightEvents light;
-    if (n > 1) f += through_chain(stack, w_start, w_target, mode, hit_chain);
+    if (n > 1) f += through_chain(stack, w_start, w_target, mode, hit_chain, rng);
     UniEstimator est(stack, w_target, mode, nee_chain, hit_chain, light, sampled);
     if (n > 1) est.prepare(rng);
     const WalkPurpose purpose = sampled ? WalkPurpose::Sample : WalkPurpose::Estimate;

@@ -28,6 +28,9 @@ void require_pbrt_microfacets(const InterfaceDesc& d, int index) {
     if (d.shadowing != Shadowing::HeightCorrelated)
         throw ExportError(
             fmt::format("layers[{}]: separable shadowing (pbrt-v4 has height-correlated Smith only)", 2 * index));
+    if (d.microsurface == Microsurface::Multiple && !(d.alpha_x < kSmoothAlpha && d.alpha_y < kSmoothAlpha))
+        throw ExportError(fmt::format(
+            "layers[{}]: a multiple-scattering microsurface (pbrt-v4's microfacets scatter once)", 2 * index));
 }
 
 void add_roughness(PbrtMaterial& m, const std::string& prefix, const InterfaceDesc& d) {

@@ -1,5 +1,6 @@
 #include "strata/interfaces.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "strata/constants.h"
@@ -37,12 +38,31 @@ std::optional<Vec3> half_vector(const Vec3& wo, const Vec3& wi, double etap) {
 // Density of a mirror-reflected direction under visible-normal sampling from
 // w, D_visible(w, m) / (4 |w.m|) = G1(w) D(m) / (4 |w.z|), from D(m) and Lambda(w).
 double reflection_pdf(double D, double lambda_w, double w_z) { return D / ((1.0 + lambda_w) * 4.0 * std::abs(w_z)); }
+
+// The stand-in density of a multiple-scattering interface mixes the
+// single-scattering sampler's density with a cosine lobe, which keeps it
+// positive wherever the walk can land (where no single microfacet reflects
+// or refracts, several can). The lobe's share grows with the roughness, as
+// the share of multiply scattered light does; any deterministic choice keeps
+// MIS unbiased, this one only aims at low variance (docs/microsurface.md).
+// Height-correlated shadowing-masking of a refraction: the probability that
+// light entering from wo escapes below along wi from the height where it
+// met the surface, B(1 + Lambda_o, 1 + Lambda_i) (docs/microsurface.md).
+double transmission_g2(double lambda_o, double lambda_i) {
+    if (!std::isfinite(lambda_o) || !std::isfinite(lambda_i)) return 0.0;
+    const double a = 1.0 + lambda_o, b = 1.0 + lambda_i;
+    return std::exp(std::lgamma(a) + std::lgamma(b) - std::lgamma(a + b));
+}
+
+double multiple_diffuse_share(const MicrofacetDistribution& d) {
+    return std::clamp(0.5 * std::sqrt(d.alpha_x() * d.alpha_y()), 0.02, 0.5);
+}
 }  // namespace
 
 // ---------------------------------------------------------------- dielectric
 
-InterfaceEval DielectricInterface::evaluate(const Vec3& wo, const Vec3& wi, TransportMode mode, Lobes lobes,
-                                            Lobes rev_lobes) const {
+InterfaceEval DielectricInterface::evaluate_single(const Vec3& wo, const Vec3& wi, TransportMode mode, Lobes lobes,
+                                                   Lobes rev_lobes) const {
     InterfaceEval e;
     if (delta() || wo.z == 0 || wi.z == 0) return e;
     const double eta = eta_for(wo);  // relative IOR seen from wo's side
@@ -88,18 +108,71 @@ SpecularLobes DielectricInterface::specular(double cos_wo, TransportMode mode) c
     return {Spectrum(F), Spectrum(t)};
 }
 
-Spectrum DielectricInterface::f(const Vec3& wo, const Vec3& wi, TransportMode mode) const {
-    return evaluate(wo, wi, mode, Lobes::All, Lobes::All).f;
+double DielectricInterface::diffuse_share() const { return multiple_scattering() ? multiple_diffuse_share(distrib_) : 0.0; }
+
+double DielectricInterface::diffuse_reflection_share(const Vec3& wo) const {
+    // Never 0 or 1: beyond the critical angle the walk still leaves through
+    // the other side, where no single microfacet may refract.
+    return std::clamp(fresnel_dielectric(std::abs(wo.z), eta_for(wo)), 0.1, 0.9);
+}
+
+double DielectricInterface::mis_pdf(const Vec3& wo, const Vec3& wi, double single_pdf, Lobes lobes) const {
+    if (!multiple_scattering() || wo.z == 0 || wi.z == 0) return single_pdf;
+    // The cosine lobe splits between the sides as the macro-surface's Fresnel
+    // reflectance does, and a restricted lobe set keeps its own share only.
+    const double R = diffuse_reflection_share(wo);
+    const bool reflect = same_side(wo, wi);
+    const double share_r = has(lobes, Lobes::Reflection) ? (has(lobes, Lobes::Transmission) ? R : 1.0) : 0.0;
+    const double share_t = has(lobes, Lobes::Transmission) ? (has(lobes, Lobes::Reflection) ? 1.0 - R : 1.0) : 0.0;
+    const double m = diffuse_share();
+    return (1.0 - m) * single_pdf + m * (reflect ? share_r : share_t) * std::abs(wi.z) * kInvPi;
+}
+
+InterfaceEval DielectricInterface::evaluate(const Vec3& wo, const Vec3& wi, TransportMode mode, Lobes lobes,
+                                            Lobes rev_lobes, Rng& rng) const {
+    InterfaceEval e = evaluate_single(wo, wi, mode, lobes, rev_lobes);
+    if (!multiple_scattering() || wo.z == 0 || wi.z == 0) return e;
+    // The walk's first bounce is the exact height-correlated Smith model: the
+    // single model's reflection, but for a refraction the correlated G2 is
+    // B(1 + Lambda_o, 1 + Lambda_i) (light must escape below from the height
+    // it met the surface at), where the single model, like Walter et al. and
+    // pbrt-v4, uses the reflection's 1 / (1 + Lambda_o + Lambda_i).
+    if (!same_side(wo, wi) && !e.f.is_black())
+        e.f *= transmission_g2(distrib_.Lambda(wo), distrib_.Lambda(wi)) / distrib_.G(wo, wi);
+    e.pdf_fwd = mis_pdf(wo, wi, e.pdf_fwd, lobes);
+    e.pdf_rev = mis_pdf(wi, wo, e.pdf_rev, rev_lobes);
+    // Bounces 2 and up, estimated by one walk (importance transport).
+    Spectrum higher = microsurface::estimate(distrib_, facets(), wo, wi, rng) / std::abs(wi.z);
+    if (mode == TransportMode::Radiance && !same_side(wo, wi)) higher /= sqr(eta_for(wo));
+    e.f += higher;
+    return e;
+}
+
+Spectrum DielectricInterface::f(const Vec3& wo, const Vec3& wi, TransportMode mode, Rng& rng) const {
+    return evaluate(wo, wi, mode, Lobes::All, Lobes::All, rng).f;
 }
 
 double DielectricInterface::pdf(const Vec3& wo, const Vec3& wi, Lobes lobes) const {
-    return evaluate(wo, wi, TransportMode::Radiance, lobes, Lobes::All).pdf_fwd;
+    return mis_pdf(wo, wi, evaluate_single(wo, wi, TransportMode::Radiance, lobes, Lobes::All).pdf_fwd, lobes);
 }
 
 std::optional<InterfaceSample> DielectricInterface::sample(const Vec3& wo, double uc, double u1, double u2,
-                                                           TransportMode mode, Lobes lobes) const {
+                                                           TransportMode mode, Lobes lobes, Rng* rng) const {
     if (wo.z == 0) return std::nullopt;
     const double eta = eta_for(wo);
+    if (multiple_scattering()) {
+        Rng local(hash_doubles({wo.x, wo.y, wo.z}), hash_doubles({uc, u1, u2}));
+        const auto w = microsurface::sample(distrib_, facets(), wo, uc, u1, u2, rng ? *rng : local);
+        if (!w.ok) return std::nullopt;
+        const Lobes lobe = same_side(wo, w.wi) ? Lobes::Reflection : Lobes::Transmission;
+        // Restricting the lobes keeps the walk's law and drops the rest: unbiased.
+        if (!has(lobes, lobe)) return std::nullopt;
+        const double pdf = this->pdf(wo, w.wi, lobes);
+        Spectrum weight = w.energy;
+        if (mode == TransportMode::Radiance && lobe == Lobes::Transmission) weight /= sqr(eta);
+        if (!(pdf > 0)) return std::nullopt;
+        return InterfaceSample{w.wi, weight * (pdf / std::abs(w.wi.z)), pdf, false};
+    }
     if (index_matched()) {
         if (!has(lobes, Lobes::Transmission)) return std::nullopt;
         return InterfaceSample{-wo, Spectrum(1.0 / std::abs(wo.z)), 1.0, true};
@@ -148,20 +221,27 @@ std::optional<InterfaceSample> DielectricInterface::sample(const Vec3& wo, doubl
 
 Spectrum ConductorInterface::fresnel(double cos_i) const { return fresnel_conductor(cos_i, eta_, k_); }
 
-Spectrum ConductorInterface::f(const Vec3& wo, const Vec3& wi, TransportMode mode) const {
-    return evaluate(wo, wi, mode, Lobes::All, Lobes::All).f;
+double ConductorInterface::diffuse_share() const { return multiple_scattering() ? multiple_diffuse_share(distrib_) : 0.0; }
+
+double ConductorInterface::mis_pdf(const Vec3& wo, const Vec3& wi, double single_pdf) const {
+    if (!multiple_scattering() || wo.z <= 0 || wi.z <= 0) return single_pdf;
+    const double m = diffuse_share();
+    return (1.0 - m) * single_pdf + m * wi.z * kInvPi;
+}
+
+Spectrum ConductorInterface::f(const Vec3& wo, const Vec3& wi, TransportMode mode, Rng& rng) const {
+    return evaluate(wo, wi, mode, Lobes::All, Lobes::All, rng).f;
 }
 
 double ConductorInterface::pdf(const Vec3& wo, const Vec3& wi, Lobes lobes) const {
     // Not through evaluate(): the density alone needs no Fresnel term.
     if (delta() || !has(lobes, Lobes::Reflection) || wo.z <= 0 || wi.z <= 0) return 0;
     const auto wm = half_vector(wo, wi, 1.0);
-    if (!wm) return 0;
-    return reflection_pdf(distrib_.D(*wm), distrib_.Lambda(wo), wo.z);
+    const double single = wm ? reflection_pdf(distrib_.D(*wm), distrib_.Lambda(wo), wo.z) : 0.0;
+    return mis_pdf(wo, wi, single);
 }
 
-InterfaceEval ConductorInterface::evaluate(const Vec3& wo, const Vec3& wi, TransportMode, Lobes lobes,
-                                           Lobes rev_lobes) const {
+InterfaceEval ConductorInterface::evaluate_single(const Vec3& wo, const Vec3& wi, Lobes lobes, Lobes rev_lobes) const {
     // One half vector, D and pair of Lambdas serve f and both densities.
     InterfaceEval e;
     if (delta() || wo.z <= 0 || wi.z <= 0) return e;
@@ -175,17 +255,36 @@ InterfaceEval ConductorInterface::evaluate(const Vec3& wo, const Vec3& wi, Trans
     return e;
 }
 
+InterfaceEval ConductorInterface::evaluate(const Vec3& wo, const Vec3& wi, TransportMode, Lobes lobes,
+                                           Lobes rev_lobes, Rng& rng) const {
+    InterfaceEval e = evaluate_single(wo, wi, lobes, rev_lobes);
+    if (!multiple_scattering() || wo.z <= 0 || wi.z <= 0) return e;
+    if (has(lobes, Lobes::Reflection)) e.pdf_fwd = mis_pdf(wo, wi, e.pdf_fwd);
+    if (has(rev_lobes, Lobes::Reflection)) e.pdf_rev = mis_pdf(wi, wo, e.pdf_rev);
+    // Bounces 2 and up, estimated by one walk; a reflection needs no eta^2.
+    e.f += microsurface::estimate(distrib_, facets(), wo, wi, rng) / wi.z;
+    return e;
+}
+
 SpecularLobes ConductorInterface::specular(double cos_wo, TransportMode) const {
     if (!(cos_wo > 0)) return {};
     return {fresnel(cos_wo), Spectrum(0.0)};
 }
 
-std::optional<InterfaceSample> ConductorInterface::sample(const Vec3& wo, double, double u1, double u2,
-                                                          TransportMode mode, Lobes lobes) const {
+std::optional<InterfaceSample> ConductorInterface::sample(const Vec3& wo, double uc, double u1, double u2,
+                                                          TransportMode mode, Lobes lobes, Rng* rng) const {
     if (!has(lobes, Lobes::Reflection) || wo.z <= 0) return std::nullopt;
     if (distrib_.smooth()) {
         const Vec3 wi(-wo.x, -wo.y, wo.z);
         return InterfaceSample{wi, specular(wo.z, mode).R / wi.z, 1.0, true};
+    }
+    if (multiple_scattering()) {
+        Rng local(hash_doubles({wo.x, wo.y, wo.z}), hash_doubles({uc, u1, u2}));
+        const auto w = microsurface::sample(distrib_, facets(), wo, uc, u1, u2, rng ? *rng : local);
+        if (!w.ok || w.wi.z <= 0) return std::nullopt;
+        const double pdf = this->pdf(wo, w.wi, lobes);
+        if (!(pdf > 0)) return std::nullopt;
+        return InterfaceSample{w.wi, w.energy * (pdf / w.wi.z), pdf, false};
     }
     const Vec3 wm = distrib_.sample_visible(wo, u1, u2);
     const Vec3 wi = reflect(wo, wm);
@@ -199,7 +298,7 @@ std::optional<InterfaceSample> ConductorInterface::sample(const Vec3& wo, double
 
 // ---------------------------------------------------------------- lambertian
 
-Spectrum LambertianInterface::f(const Vec3& wo, const Vec3& wi, TransportMode) const {
+Spectrum LambertianInterface::f(const Vec3& wo, const Vec3& wi, TransportMode, Rng&) const {
     if (wo.z <= 0 || wi.z <= 0) return Spectrum(0.0);
     return reflectance_ * kInvPi;
 }
@@ -210,12 +309,12 @@ double LambertianInterface::pdf(const Vec3& wo, const Vec3& wi, Lobes lobes) con
 }
 
 InterfaceEval LambertianInterface::evaluate(const Vec3& wo, const Vec3& wi, TransportMode mode, Lobes lobes,
-                                            Lobes rev_lobes) const {
-    return {f(wo, wi, mode), pdf(wo, wi, lobes), pdf(wi, wo, rev_lobes)};
+                                            Lobes rev_lobes, Rng& rng) const {
+    return {f(wo, wi, mode, rng), pdf(wo, wi, lobes), pdf(wi, wo, rev_lobes)};
 }
 
 std::optional<InterfaceSample> LambertianInterface::sample(const Vec3& wo, double, double u1, double u2,
-                                                           TransportMode, Lobes lobes) const {
+                                                           TransportMode, Lobes lobes, Rng*) const {
     if (!has(lobes, Lobes::Reflection) || wo.z <= 0) return std::nullopt;
     const Vec3 wi = sample_cosine_hemisphere(u1, u2);
     if (wi.z <= 0) return std::nullopt;

@@ -284,6 +284,17 @@ void read_microfacet(const json& layer, const std::string& path, InterfaceDesc& 
         else if (*v == "separable") d.shadowing = Shadowing::Separable;
         else fail(vp, "expected \"height-correlated\" or \"separable\", got " + shown(*v));
     }
+    if (const json* v = find(layer, "microsurface")) {
+        const std::string vp = join(path, "microsurface");
+        if (*v == "single") d.microsurface = Microsurface::Single;
+        else if (*v == "multiple") d.microsurface = Microsurface::Multiple;
+        else fail(vp, "expected \"single\" or \"multiple\", got " + shown(*v));
+        // The walk's first bounce is the height-correlated single-scattering
+        // model; a separable G2 there would not be the same microsurface.
+        if (d.microsurface == Microsurface::Multiple && d.shadowing != Shadowing::HeightCorrelated)
+            fail(vp, "\"multiple\" needs \"shadowing\": \"height-correlated\" (the random walk on the "
+                     "microsurface is height-correlated by construction)");
+    }
 }
 
 double read_ior(const json& obj, const std::string& path, double fallback) {
@@ -319,13 +330,14 @@ InterfaceDesc read_interface(const json& layer, const std::string& path, const s
     InterfaceDesc d;
     ior_below.reset();
     if (type == "dielectric") {
-        check_keys(layer, path, {"type", "ior", "roughness", "distribution", "shadowing"});
+        check_keys(layer, path, {"type", "ior", "roughness", "distribution", "shadowing", "microsurface"});
         d.kind = InterfaceDesc::Kind::Dielectric;
         read_microfacet(layer, path, d, sink, index);
         if (find(layer, "ior")) ior_below = read_ior(layer, path, 1.0);
     } else if (type == "conductor") {
         check_keys(layer, path,
-                   {"type", "metal", "eta", "k", "reflectance", "edge_tint", "roughness", "distribution", "shadowing"});
+                   {"type", "metal", "eta", "k", "reflectance", "edge_tint", "roughness", "distribution", "shadowing",
+                    "microsurface"});
         d.kind = InterfaceDesc::Kind::Conductor;
         read_microfacet(layer, path, d, sink, index);
         const json* metal = find(layer, "metal");
@@ -690,6 +702,7 @@ json material_to_json(const StackDesc& desc) {
         else o["roughness"] = {d.alpha_x, d.alpha_y};
         o["distribution"] = d.distribution == Distribution::GGX ? "ggx" : "beckmann";
         o["shadowing"] = d.shadowing == Shadowing::HeightCorrelated ? "height-correlated" : "separable";
+        if (d.microsurface == Microsurface::Multiple) o["microsurface"] = "multiple";
     };
     json j;
     if (!desc.name.empty()) j["name"] = desc.name;

@@ -15,12 +15,17 @@ constexpr double kSqrtPi = 1.7724538509055160;
 // visible normals for a direction at angle theta from the normal, seen in
 // the x-z plane: density proportional to exp(-x^2) (cos - x sin) for
 // x < cot(theta). Inverts its closed-form CDF by safeguarded Newton steps.
+// Valid for theta in (0, pi): beyond pi / 2 (cos_t < 0) only slopes below a
+// negative cot are visible.
 double sample_beckmann_slope_x(double cos_t, double sin_t, double u) {
     if (sin_t < 1e-9) return erf_inv(2 * u - 1);
     const double cot = cos_t / sin_t;
+    // exp(-x^2) underflows below -26: the visible slopes then crowd just under
+    // cot, whose projected area is below 1e-290 (a ray meets it never in practice).
+    if (cot < -26) return cot - 1e-3;
     auto cdf = [&](double x) { return cos_t * 0.5 * kSqrtPi * (1 + std::erf(x)) + 0.5 * sin_t * std::exp(-x * x); };
     const double target = u * cdf(cot);
-    double lo = -8.0, hi = std::min(cot, 8.0);
+    double lo = std::min(-8.0, cot - 8.0), hi = std::min(cot, 8.0);
     double x = std::clamp(erf_inv(2 * u - 1), lo, hi);
     for (int it = 0; it < 60; ++it) {
         const double c = cdf(x) - target;
@@ -90,6 +95,38 @@ Vec3 MicrofacetDistribution::sample_visible(const Vec3& w_in, double u1, double 
         n = normalize(Vec3(-rx, -ry, 1.0));
     }
     return normalize(Vec3(ax_ * n.x, ay_ * n.y, std::max(1e-12, n.z)));
+}
+
+Vec3 MicrofacetDistribution::sample_visible_from(const Vec3& w_in, double u1, double u2) const {
+    const Vec3 wh = normalize(Vec3(ax_ * w_in.x, ay_ * w_in.y, w_in.z));
+    Vec3 n;
+    if (type_ == Distribution::GGX) {
+        // Dupuy & Benyoub 2023: in the stretched (alpha = 1) configuration the
+        // visible normals are the half vectors between wh and a direction
+        // uniform on the spherical cap z > -wh.z, for wh in either hemisphere.
+        const double z = (1.0 - u1) * (1.0 + wh.z) - wh.z;
+        const double s = safe_sqrt(1.0 - z * z);
+        const CosSin phi = cos_sin_turns(u2);
+        n = normalize(Vec3(s * phi.c, s * phi.s, z) + wh);
+    } else {
+        // Slope space, as in sample_visible, for theta up to pi.
+        const double cos_t = std::clamp(wh.z, -1.0, 1.0);
+        const double sin_t = safe_sqrt(1.0 - cos_t * cos_t);
+        const double sx = sample_beckmann_slope_x(cos_t, sin_t, u1);
+        const double sy = erf_inv(2.0 * std::clamp(u2, 1e-12, 1.0 - 1e-12) - 1.0);
+        double cphi = 1, sphi = 0;
+        if (sin_t > 1e-12) { cphi = wh.x / sin_t; sphi = wh.y / sin_t; }
+        const double rx = cphi * sx - sphi * sy, ry = sphi * sx + cphi * sy;
+        n = normalize(Vec3(-rx, -ry, 1.0));
+    }
+    return normalize(Vec3(ax_ * n.x, ay_ * n.y, std::max(1e-12, n.z)));
+}
+
+double MicrofacetDistribution::D_visible_from(const Vec3& w, const Vec3& m) const {
+    const double c = dot(w, m);
+    const double projected = (1.0 + Lambda_signed(w)) * w.z;  // Lambda(-w) |w.z| below the horizon
+    if (!(c > 0) || !(projected > 0)) return 0;
+    return c * D(m) / projected;
 }
 
 }  // namespace strata

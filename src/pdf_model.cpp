@@ -85,6 +85,11 @@ void PdfModel::fit_side(const Stack& stack, Side& side, bool top) {
 
     // Probability of leaving at the first vertex: a deterministic quadrature
     // over the entry interface's direction numbers, so it matches sample() in law.
+    // A multiple-scattering entry's density is a stand-in (interfaces.h): a
+    // mix of its single-scattering twin's sampling density, integrated here
+    // as for any interface, and a cosine lobe whose leaving share is known.
+    const Interface single = entry.single_scattering();
+    const double diffuse = entry.diffuse_share();
     side.p_first.assign(kFirstRows, 0.0);
     tbb::parallel_for(0, kFirstRows, [&](int r) {
         const Vec3 wo = row_direction(first_row_mu(r), top);
@@ -92,12 +97,13 @@ void PdfModel::fit_side(const Stack& stack, Side& side, bool top) {
             side.p_first[std::size_t(r)] = leave_probability(entry, wo, 0.5, 0.5, n == 1).p;
             return;
         }
+        const double diffuse_leaving = n == 1 ? 1.0 : entry.diffuse_reflection_share(wo);
         // Midpoints of a grid; cells where a lobe's directions cross the
         // horizon (the integrand jumps there) again on a finer grid of their own.
         constexpr int G = kFirstGrid, F = kFirstRefine;
         std::vector<Leave> v(std::size_t(G * G));
         for (int a = 0; a < G; ++a)
-            for (int b = 0; b < G; ++b) v[std::size_t(a * G + b)] = leave_probability(entry, wo, (a + 0.5) / G, (b + 0.5) / G, n == 1);
+            for (int b = 0; b < G; ++b) v[std::size_t(a * G + b)] = leave_probability(single, wo, (a + 0.5) / G, (b + 0.5) / G, n == 1);
         auto lobes_at = [&](int a, int b) { return v[std::size_t(std::clamp(a, 0, G - 1) * G + std::clamp(b, 0, G - 1))].lobes; };
         double sum = 0;
         for (int a = 0; a < G; ++a)
@@ -111,10 +117,10 @@ void PdfModel::fit_side(const Stack& stack, Side& side, bool top) {
                 double fine = 0;
                 for (int i = 0; i < F; ++i)
                     for (int j = 0; j < F; ++j)
-                        fine += leave_probability(entry, wo, (a + (i + 0.5) / F) / G, (b + (j + 0.5) / F) / G, n == 1).p;
+                        fine += leave_probability(single, wo, (a + (i + 0.5) / F) / G, (b + (j + 0.5) / F) / G, n == 1).p;
                 sum += fine / (F * F);
             }
-        side.p_first[std::size_t(r)] = sum / double(G * G);
+        side.p_first[std::size_t(r)] = (1.0 - diffuse) * sum / double(G * G) + diffuse * diffuse_leaving;
     });
 
     // Fit walks, one independent stream per row: deterministic for any thread count.

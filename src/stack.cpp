@@ -29,6 +29,12 @@ void Stack::assign(const StackDesc& desc) {
     for (std::size_t i = 0; i + 1 < n; ++i)
         if (desc.interfaces[i].kind != InterfaceDesc::Kind::Dielectric)  // conductors and diffuse are opaque
             throw std::invalid_argument("interface " + std::to_string(i) + " is opaque but not the last layer");
+    for (std::size_t i = 0; i < n; ++i)
+        if (desc.interfaces[i].microsurface == Microsurface::Multiple &&
+            desc.interfaces[i].kind != InterfaceDesc::Kind::Diffuse &&
+            desc.interfaces[i].shadowing != Shadowing::HeightCorrelated)
+            throw std::invalid_argument("interface " + std::to_string(i) +
+                                        ": a multiple-scattering microsurface needs height-correlated shadowing");
     for (std::size_t k = 0; k + 1 < desc.slabs.size(); ++k)
         if (desc.slabs[k].infinite())
             throw std::invalid_argument("slab " + std::to_string(k) + " is semi-infinite but not the last slab");
@@ -48,7 +54,7 @@ void Stack::assign(const StackDesc& desc) {
         const double eta_below = i + 1 == n ? desc.bottom_ior : slabs_[i].ior;
         switch (d.kind) {
             case InterfaceDesc::Kind::Dielectric:
-                interfaces_.emplace_back(DielectricInterface(eta_above, eta_below, make_distribution(d)));
+                interfaces_.emplace_back(DielectricInterface(eta_above, eta_below, make_distribution(d), d.microsurface));
                 break;
             case InterfaceDesc::Kind::Conductor: {
                 Spectrum eta = d.eta / eta_above, k = d.k / eta_above;
@@ -59,7 +65,7 @@ void Stack::assign(const StackDesc& desc) {
                         k[c] = n.k;
                     }
                 }
-                interfaces_.emplace_back(ConductorInterface(eta, k, make_distribution(d)));
+                interfaces_.emplace_back(ConductorInterface(eta, k, make_distribution(d), d.microsurface));
                 break;
             }
             case InterfaceDesc::Kind::Diffuse:
@@ -145,7 +151,7 @@ Spectrum Stack::transmittance(int slab_a, double z_a, int slab_b, double z_b, do
 
 bool operator==(const InterfaceDesc& a, const InterfaceDesc& b) {
     return a.kind == b.kind && a.distribution == b.distribution && a.shadowing == b.shadowing &&
-           a.alpha_x == b.alpha_x && a.alpha_y == b.alpha_y && a.eta == b.eta && a.k == b.k &&
+           a.microsurface == b.microsurface && a.alpha_x == b.alpha_x && a.alpha_y == b.alpha_y && a.eta == b.eta && a.k == b.k &&
            a.conductor_from_reflectance == b.conductor_from_reflectance && a.reflectance == b.reflectance &&
            a.edge_tint == b.edge_tint;
 }
@@ -184,7 +190,7 @@ std::size_t hash_value(const StackDesc& d) {
     h.add(std::uint64_t(d.interfaces.size()));
     for (const InterfaceDesc& i : d.interfaces) {
         h.add(std::uint64_t(i.kind) | std::uint64_t(i.distribution) << 8 | std::uint64_t(i.shadowing) << 16 |
-              std::uint64_t(i.conductor_from_reflectance) << 24);
+              std::uint64_t(i.conductor_from_reflectance) << 24 | std::uint64_t(i.microsurface) << 32);
         h.add(i.alpha_x);
         h.add(i.alpha_y);
         h.add(i.eta);

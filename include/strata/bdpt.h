@@ -69,8 +69,9 @@ struct Connection {
     double rev_a = 0, rev_b = 0;  ///< reverse direction densities at A_s and B_t given d
 };
 /// With skip_black, a connection whose value is zero is reported invalid
-/// before its densities are computed (the estimator's fast path).
-Connection connect(const Stack& stack, const Subpath& A, int s, const Subpath& B, int t, int u,
+/// before its densities are computed (the estimator's fast path). rng feeds
+/// the estimate of a stochastic interface at the evaluated end.
+Connection connect(const Stack& stack, const Subpath& A, int s, const Subpath& B, int t, int u, Rng& rng,
                    bool skip_black = false);
 
 /// What a connection at X_m needs of the subpath's running sum M_{m-2}

@@ -50,6 +50,17 @@ public:
     /// Sample a normal from D_visible(w, .) (w may lie in either hemisphere;
     /// the returned m always has m.z > 0).
     Vec3 sample_visible(const Vec3& w, double u1, double u2) const;
+    /// Sample a normal from the distribution of normals visible from w,
+    /// max(0, w.m) D(m) / ((1 + Lambda_signed(w)) w.z), for w in either
+    /// hemisphere without mirroring it: a ray inside the microsurface's
+    /// height field can meet it while heading up (multiple scattering,
+    /// microsurface.h). m.z > 0 always.
+    Vec3 sample_visible_from(const Vec3& w, double u1, double u2) const;
+    /// Smith's Lambda extended to downward directions: Lambda(w) for w.z > 0,
+    /// -1 - Lambda(-w) for w.z < 0 (the ray is certain to meet the surface).
+    double Lambda_signed(const Vec3& w) const { return w.z > 0 ? Lambda(w) : -1.0 - Lambda(w); }
+    /// Density of sample_visible_from(w, ., .) at m (0 when m is not visible from w).
+    double D_visible_from(const Vec3& w, const Vec3& m) const;
 
 private:
     Distribution type_ = Distribution::GGX;

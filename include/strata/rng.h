@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cstdint>
+#include <cstring>
+#include <initializer_list>
 
 namespace strata {
 
@@ -36,5 +38,25 @@ public:
 private:
     std::uint64_t state_ = 0, inc_ = 1;
 };
+
+/// splitmix64's finaliser: a good 64-bit mix of the bits it is given.
+inline std::uint64_t mix64(std::uint64_t x) {
+    x += 0x9e3779b97f4a7c15ULL;
+    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+    return x ^ (x >> 31);
+}
+/// A hash of the values' bits (0 and -0 alike): seeds and streams for a
+/// generator whose output must be a function of those values.
+inline std::uint64_t hash_doubles(std::initializer_list<double> values) {
+    std::uint64_t h = 0;
+    for (double v : values) {
+        const double x = v == 0 ? 0.0 : v;
+        std::uint64_t bits;
+        std::memcpy(&bits, &x, sizeof bits);  // bit_cast, in C++17 (the public headers are)
+        h = mix64(h ^ bits);
+    }
+    return h;
+}
 
 }  // namespace strata

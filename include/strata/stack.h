@@ -17,6 +17,9 @@ struct InterfaceDesc {
     Kind kind = Kind::Dielectric;
     Distribution distribution = Distribution::GGX;
     Shadowing shadowing = Shadowing::HeightCorrelated;
+    /// Dielectric and conductor: one microfacet bounce, or every order
+    /// (microsurface.h; needs height-correlated shadowing).
+    Microsurface microsurface = Microsurface::Single;
     double alpha_x = 0, alpha_y = 0;
     // Conductor: absolute complex IOR, or a normal-incidence reflectance and
     // edge tint (Gulbrandsen 2014, relative to the medium above: fresnel.h).

@@ -207,7 +207,7 @@ void random_walk(const Stack& stack, const Vec3& w_start, TransportMode mode, Wa
             EntranceSample u;
             if (depth == 0 && entrance) u = *entrance;
             else u = {rng.next(), rng.next(), rng.next()};
-            const auto is = stack.interface(v.iface).sample(-v.w_in, u.uc, u.u1, u.u2, mode, v.lobes);
+            const auto is = stack.interface(v.iface).sample(-v.w_in, u.uc, u.u1, u.u2, mode, v.lobes, &rng);
             if (!is || !(is->pdf > 0) || is->wi.z == 0) return;
             s.w_out = is->wi;
             s.f = is->f;

@@ -121,7 +121,7 @@ TEST(BdptWeights, EfficientNaiveAndBruteForceAgreeAndSumToOne) {
             for (int s = 1; s <= int(A.size()); ++s)
                 for (int t = 1; t <= int(B.size()); ++t)
                     for (int u = 0; u < 2; ++u) {
-                        const Connection c = bdpt::connect(st, A, s, B, t, u);
+                        const Connection c = bdpt::connect(st, A, s, B, t, u, rng);
                         if (!c.valid) continue;
                         ASSERT_TRUE(c.value.is_finite());
                         const double we = bdpt::weight(A, MA, B, MB, s, t, u, c);
@@ -148,7 +148,7 @@ TEST(BdptWeights, EfficientNaiveAndBruteForceAgreeAndSumToOne) {
                             bdpt::running_sums(A2, MA2);
                             bdpt::running_sums(B2, MB2);
                             for (int uu = 0; uu < 2; ++uu) {
-                                const Connection c2 = bdpt::connect(st, A2, cc, B2, s + t - cc, uu);
+                                const Connection c2 = bdpt::connect(st, A2, cc, B2, s + t - cc, uu, rng);
                                 if (!c2.valid) continue;
                                 const double w2 = bdpt::weight(A2, MA2, B2, MB2, cc, s + t - cc, uu, c2);
                                 sum += w2;

@@ -1,0 +1,161 @@
+#include "strata/microsurface.h"
+
+#include <cmath>
+#include <limits>
+
+#include "strata/fresnel.h"
+
+namespace strata::microsurface {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double sqr(double x) { return x * x; }
+
+// The walk's state in the frame of the side it is on: side = +1 above the
+// microsurface, -1 below, where every direction and height is negated.
+struct State {
+    Vec3 w;       // propagation direction, side frame
+    double h = 0; // height, side frame
+    int side = 1;
+    Spectrum energy{1.0};
+};
+
+// Relative index seen from a side (the other medium over this one).
+double eta_from(const Facets& f, int side) { return side > 0 ? f.eta_below / f.eta_above : f.eta_above / f.eta_below; }
+
+// A facet with normal m (side frame, m.z > 0) scatters light arriving from
+// wi (away from it, wi.m > 0): the new propagation direction in the side
+// frame, refracted (pointing below the facet) or reflected; u chooses by
+// Fresnel for a dielectric, a conductor's reflectance goes into the energy.
+Vec3 scatter(const Facets& f, State& s, const Vec3& wi, const Vec3& m, double u, bool& refracted) {
+    const double c = dot(wi, m);
+    refracted = false;
+    if (!f.dielectric) {
+        s.energy *= fresnel_conductor(c, f.eta, f.k);
+        return reflect(wi, m);
+    }
+    const double eta = eta_from(f, s.side);
+    if (u < fresnel_dielectric(c, eta)) return reflect(wi, m);
+    const auto t = refract(wi, m, eta);
+    if (!t) return reflect(wi, m);  // total internal reflection: F = 1 (guards round-off)
+    refracted = true;
+    return *t;
+}
+
+// Density (per solid angle of wt, side frame) that a facet event for light
+// arriving from wi, with the normal drawn from those visible from wi,
+// sends it along wt, times the reflectance (a conductor's energy factor);
+// wt.z < 0 is a refraction into the other side.
+Spectrum scatter_density(const MicrofacetDistribution& D, const Facets& f, int side, const Vec3& wi, const Vec3& wt) {
+    if (wt.z > 0 || !f.dielectric) {
+        if (!(wt.z > 0)) return Spectrum(0.0);
+        const Vec3 m = normalize(wi + wt);
+        if (!(m.z > 0)) return Spectrum(0.0);
+        const double c = dot(wi, m);
+        const double p = D.D_visible_from(wi, m) / (4.0 * c);
+        if (!(p > 0)) return Spectrum(0.0);
+        if (!f.dielectric) return fresnel_conductor(c, f.eta, f.k) * p;
+        return Spectrum(p * fresnel_dielectric(c, eta_from(f, side)));
+    }
+    const double eta = eta_from(f, side);  // eta_t / eta_i
+    Vec3 m = normalize(wi + wt * eta);
+    if (m.z < 0) m = -m;
+    const double ci = dot(wi, m), ct = dot(wt, m);
+    if (!(ci > 0) || !(ct < 0)) return Spectrum(0.0);
+    const double F = fresnel_dielectric(ci, eta);
+    const double jacobian = sqr(eta) * -ct / sqr(ci + eta * ct);
+    return Spectrum(D.D_visible_from(wi, m) * (1.0 - F) * jacobian);
+}
+
+// The walk, shared by sample() and estimate(): from wo (BSDF direction)
+// until the light escapes, with visit(state, bounce) at every bounce before
+// it scatters. Returns the state it escaped with (side frame), ok = false
+// when it was lost (the bounce bound, or a degenerate direction).
+template <class Visit>
+bool walk(const MicrofacetDistribution& D, const Facets& f, const Vec3& wo, double uc, double u1, double u2,
+          Rng& rng, State& s, int& bounces, Visit&& visit) {
+    s.side = wo.z > 0 ? 1 : -1;
+    if (!f.dielectric && s.side < 0) return false;
+    s.w = -wo * double(s.side);
+    s.h = kAbove;
+    s.energy = Spectrum(1.0);
+    for (bounces = 0; bounces < kMaxBounces; ++bounces) {
+        s.h = sample_height(D, s.w, s.h, rng.next());
+        if (s.h == kInf) return true;
+        if (!std::isfinite(s.h)) return false;
+        visit(s, bounces + 1);
+        const bool first = bounces == 0;
+        const Vec3 wi = -s.w;
+        const Vec3 m = D.sample_visible_from(wi, first ? u1 : rng.next(), first ? u2 : rng.next());
+        if (!(dot(wi, m) > 0)) return false;  // round-off at a grazing tangent: nothing visible
+        bool refracted = false;
+        const Vec3 w = scatter(f, s, wi, m, first ? uc : rng.next(), refracted);
+        if (!is_finite(w)) return false;
+        if (refracted) {
+            // Into the other side's frame: negate everything.
+            s.side = -s.side;
+            s.w = -w;
+            s.h = -s.h;
+        } else {
+            s.w = w;
+        }
+        if (s.energy.is_black()) return false;
+    }
+    return false;
+}
+}  // namespace
+
+double escape_probability(const MicrofacetDistribution& D, const Vec3& w, double h) {
+    if (!(w.z > 0)) return 0;
+    const double lambda = D.Lambda(w);
+    return std::pow(height_cdf(h), lambda);
+}
+
+double sample_height(const MicrofacetDistribution& D, const Vec3& w, double h, double u) {
+    // Heading up: the ray is unobstructed up to height h' with probability
+    // (C1(h) / C1(h'))^Lambda, so it escapes with C1(h)^Lambda; heading down
+    // the same law holds with Lambda_signed < -1, and it always meets the
+    // surface. Solving 1 - (C1(h) / C1(h'))^Lambda = u for h'.
+    if (w.z > 0 && u >= 1.0 - escape_probability(D, w, h)) return kInf;
+    const double lambda = D.Lambda_signed(w);
+    if (!std::isfinite(lambda) || w.z == 0) return h;  // horizontal: meets the surface where it is
+    if (lambda == 0) return kInf;
+    const double c = height_cdf(h) / std::pow(1.0 - u, 1.0 / lambda);
+    return height_from_cdf(std::min(1.0, c));
+}
+
+WalkSample sample(const MicrofacetDistribution& D, const Facets& facets, const Vec3& wo, double uc, double u1,
+                  double u2, Rng& rng) {
+    WalkSample out;
+    State s;
+    int bounces = 0;
+    if (!walk(D, facets, wo, uc, u1, u2, rng, s, bounces, [](const State&, int) {})) return out;
+    if (bounces == 0) return out;  // cannot happen (light from above always meets the surface), but never pass it on
+    out.wi = s.w * double(s.side);
+    out.energy = s.energy;
+    out.bounces = bounces;
+    out.ok = out.wi.z != 0;
+    return out;
+}
+
+Spectrum estimate(const MicrofacetDistribution& D, const Facets& facets, const Vec3& wo, const Vec3& wi, Rng& rng,
+                  int min_bounces, int only) {
+    Spectrum sum(0.0);
+    State s;
+    int bounces = 0;
+    // The first bounce's numbers are fresh: no caller stratifies an estimate.
+    const double uc = rng.next(), u1 = rng.next(), u2 = rng.next();
+    walk(D, facets, wo, uc, u1, u2, rng, s, bounces, [&](const State& st, int bounce) {
+        if (bounce < min_bounces || (only > 0 && bounce != only)) return;
+        const Vec3 wt = wi * double(st.side);  // the target in the side frame
+        const Spectrum p = scatter_density(D, facets, st.side, -st.w, wt);
+        if (p.is_black()) return;
+        // Escaping along wt: from this side (reflection) or, refracted, from
+        // the other side's frame, where wt and the height are negated.
+        const double esc = wt.z > 0 ? escape_probability(D, wt, st.h) : escape_probability(D, -wt, -st.h);
+        sum += st.energy * p * esc;
+    });
+    return sum.is_finite() ? sum : Spectrum(0.0);
+}
+
+}  // namespace strata::microsurface
