@@ -58,6 +58,18 @@ std::vector<BadCase> bad_cases() {
          "expected \"ggx\" or \"beckmann\""},
         {"unknown shadowing", [](json& j) { j["layers"][0]["shadowing"] = "smith"; }, "layers[0].shadowing",
          "expected \"height-correlated\" or \"separable\""},
+        {"unknown microsurface", [](json& j) { j["layers"][0]["microsurface"] = "double"; }, "layers[0].microsurface",
+         "expected \"single\" or \"multiple\""},
+        {"microsurface not a string", [](json& j) { j["layers"][0]["microsurface"] = 2; }, "layers[0].microsurface",
+         "expected \"single\" or \"multiple\""},
+        {"multiple with separable shadowing",
+         [](json& j) {
+             j["layers"][0]["microsurface"] = "multiple";
+             j["layers"][0]["shadowing"] = "separable";
+         },
+         "layers[0].microsurface", "needs \"shadowing\": \"height-correlated\""},
+        {"microsurface on a medium", [](json& j) { j["layers"][1]["microsurface"] = "multiple"; }, "layers[1].microsurface",
+         "unknown key"},
         {"negative thickness", [](json& j) { j["layers"][1]["thickness"] = -1.0; }, "layers[1].thickness",
          "expected a number >= 0"},
         {"g = 1", [](json& j) { j["layers"][1]["g"] = 1.0; }, "layers[1].g", "expected a number in (-1, 1)"},

@@ -143,6 +143,11 @@ std::vector<Case> wrong_materials() {
         {"{\"layers\": [{\"type\": \"dielectric\", \"roughness\": -1}]}", "layers[0].roughness"},
         {"{\"layers\": [{\"type\": \"dielectric\", \"roughness\": 1e400}]}", "number overflow"},
         {"{\"layers\": [{\"type\": \"dielectric\", \"colour\": 1}]}", "layers[0].colour: unknown key"},
+        {"{\"layers\": [{\"type\": \"dielectric\", \"roughness\": 0.3, \"microsurface\": \"double\"}]}",
+         "layers[0].microsurface: expected \"single\" or \"multiple\""},
+        {"{\"layers\": [{\"type\": \"conductor\", \"roughness\": 0.3, \"shadowing\": \"separable\", \"microsurface\": "
+         "\"multiple\"}]}",
+         "layers[0].microsurface: \"multiple\" needs"},
         {"{\"layers\": [{\"type\": \"diffuse\"}, {\"type\": \"medium\"}, {\"type\": \"dielectric\"}]}", "layers[0]: an opaque diffuse"},
         {"{\"layers\": [{\"type\": \"dielectric\"}, {\"type\": \"medium\", \"g\": 1}, {\"type\": \"dielectric\"}]}", "layers[1].g"},
         {"{\"layers\": [{\"type\": \"dielectric\"}, {\"type\": \"medium\", \"ior\": 0}, {\"type\": \"dielectric\"}]}", "layers[1].ior"},
