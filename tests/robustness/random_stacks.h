@@ -86,6 +86,12 @@ void wild_roughness(Src& src, const StackLimits& lim, InterfaceDesc& d) {
     d.alpha_y = src.next() < 0.2 ? one() : d.alpha_x;
     d.distribution = src.next() < 0.5 ? Distribution::GGX : Distribution::Beckmann;
     d.shadowing = src.next() < 0.5 ? Shadowing::HeightCorrelated : Shadowing::Separable;
+    // Half the height-correlated interfaces scatter multiply on their
+    // microsurface (it needs height-correlated shadowing). Chosen from a digit
+    // of the roughness, not by a draw, so every stack the tests drew before
+    // this option existed is drawn again, parameter for parameter.
+    if (d.shadowing == Shadowing::HeightCorrelated && std::fmod(d.alpha_x * 1e6, 1.0) < 0.5)
+        d.microsurface = Microsurface::Multiple;
 }
 
 template <class Src>

@@ -133,7 +133,7 @@ inline std::string describe(const StackDesc& d) {
     for (std::size_t i = 0; i < d.interfaces.size(); ++i) {
         const InterfaceDesc& f = d.interfaces[i];
         s += "\n  [" + std::to_string(i) + "] kind=" + std::to_string(int(f.kind)) + " alpha=" + std::to_string(f.alpha_x) +
-             "," + std::to_string(f.alpha_y) + " distrib=" + std::to_string(int(f.distribution)) +
+             "," + std::to_string(f.alpha_y) + " distrib=" + std::to_string(int(f.distribution)) + " ms=" + std::to_string(int(f.microsurface)) +
              " refl=" + std::to_string(f.reflectance[0]) + " eta=" + std::to_string(f.eta[0]) + " k=" + std::to_string(f.k[0]) +
              (f.conductor_from_reflectance ? " (from reflectance)" : "");
         if (i < d.slabs.size()) {
