@@ -266,3 +266,23 @@ def test_plot_slice_draws_the_cli_plot(tmp_path):
     np.testing.assert_allclose(line.get_ydata(), d["value"][~d["transmission"]].mean(axis=1))
     assert mark.get_xdata()[0] == 30 and mark.get_linestyle() == "--"
     assert d["delta_theta"][0] == 30 and 0.03 < d["delta_reflection"][0] < 0.05
+
+
+def test_multiple_scattering_microsurface_from_a_dict():
+    # The microsurface key reaches the library through the dict form, and
+    # round-trips: a white furnace under a rough "multiple" coat keeps all the
+    # light (R = 1 within 4 sigma), the same stack with "single" loses ~30%.
+    def furnace(microsurface):
+        return {"layers": [{"type": "dielectric", "ior": 1.5, "roughness": 0.5, "microsurface": microsurface},
+                           {"type": "medium", "sigma_t": 0, "thickness": 1},
+                           {"type": "diffuse", "reflectance": 1}]}
+    multiple = strata.load_material(furnace("multiple"))
+    assert multiple.to_dict()["layers"][0]["microsurface"] == "multiple"
+    assert "microsurface" not in strata.load_material(furnace("single")).to_dict()["layers"][0]
+    wo = strata.direction(30.0, 0.0)
+    a = strata.albedo(multiple, wo, samples=1 << 14, seed=5)
+    assert abs(a.R[0] - 1) < 4 * a.R_stderr[0] + 1e-9, a.R
+    s = strata.albedo(strata.load_material(furnace("single")), wo, samples=1 << 14, seed=5)
+    assert s.R[0] < 0.8, s.R
+    with pytest.raises(strata.MaterialError, match=r"layers\[0\]\.microsurface"):
+        strata.load_material({"layers": [{"type": "dielectric", "roughness": 0.3, "microsurface": "many"}]})
