@@ -38,6 +38,18 @@ double sample_beckmann_slope_x(double cos_t, double sin_t, double u) {
     }
     return x;
 }
+// Heitz & d'Eon 2014: a normal visible from the stretched direction wh (alpha
+// = 1) by sampling visible slopes for its angle and rotating them to its azimuth.
+Vec3 beckmann_visible_normal(const Vec3& wh, double u1, double u2) {
+    const double cos_t = std::clamp(wh.z, -1.0, 1.0);
+    const double sin_t = safe_sqrt(1.0 - cos_t * cos_t);
+    const double sx = sample_beckmann_slope_x(cos_t, sin_t, u1);
+    const double sy = erf_inv(2.0 * std::clamp(u2, 1e-12, 1.0 - 1e-12) - 1.0);
+    double cphi = 1, sphi = 0;
+    if (sin_t > 1e-12) { cphi = wh.x / sin_t; sphi = wh.y / sin_t; }
+    const double rx = cphi * sx - sphi * sy, ry = sphi * sx + cphi * sy;
+    return normalize(Vec3(-rx, -ry, 1.0));
+}
 }  // namespace
 
 double MicrofacetDistribution::D(const Vec3& m) const {
@@ -84,15 +96,7 @@ Vec3 MicrofacetDistribution::sample_visible(const Vec3& w_in, double u1, double 
         p2 = (1.0 - s) * safe_sqrt(1.0 - p1 * p1) + s * p2;
         n = t1 * p1 + t2 * p2 + wh * safe_sqrt(1.0 - p1 * p1 - p2 * p2);
     } else {
-        // Heitz & d'Eon 2014: sample visible slopes for the stretched angle, rotate, unstretch below.
-        const double cos_t = std::clamp(wh.z, 0.0, 1.0);
-        const double sin_t = safe_sqrt(1.0 - cos_t * cos_t);
-        const double sx = sample_beckmann_slope_x(cos_t, sin_t, u1);
-        const double sy = erf_inv(2.0 * std::clamp(u2, 1e-12, 1.0 - 1e-12) - 1.0);
-        double cphi = 1, sphi = 0;
-        if (sin_t > 1e-12) { cphi = wh.x / sin_t; sphi = wh.y / sin_t; }
-        const double rx = cphi * sx - sphi * sy, ry = sphi * sx + cphi * sy;
-        n = normalize(Vec3(-rx, -ry, 1.0));
+        n = beckmann_visible_normal(wh, u1, u2);
     }
     return normalize(Vec3(ax_ * n.x, ay_ * n.y, std::max(1e-12, n.z)));
 }
@@ -109,15 +113,7 @@ Vec3 MicrofacetDistribution::sample_visible_from(const Vec3& w_in, double u1, do
         const CosSin phi = cos_sin_turns(u2);
         n = normalize(Vec3(s * phi.c, s * phi.s, z) + wh);
     } else {
-        // Slope space, as in sample_visible, for theta up to pi.
-        const double cos_t = std::clamp(wh.z, -1.0, 1.0);
-        const double sin_t = safe_sqrt(1.0 - cos_t * cos_t);
-        const double sx = sample_beckmann_slope_x(cos_t, sin_t, u1);
-        const double sy = erf_inv(2.0 * std::clamp(u2, 1e-12, 1.0 - 1e-12) - 1.0);
-        double cphi = 1, sphi = 0;
-        if (sin_t > 1e-12) { cphi = wh.x / sin_t; sphi = wh.y / sin_t; }
-        const double rx = cphi * sx - sphi * sy, ry = sphi * sx + cphi * sy;
-        n = normalize(Vec3(-rx, -ry, 1.0));
+        n = beckmann_visible_normal(wh, u1, u2);  // slope space, for theta up to pi
     }
     return normalize(Vec3(ax_ * n.x, ay_ * n.y, std::max(1e-12, n.z)));
 }
