@@ -54,6 +54,15 @@ double transmission_g2(double lambda_o, double lambda_i) {
     return std::exp(std::lgamma(a) + std::lgamma(b) - std::lgamma(a + b));
 }
 
+// The microsurface walk from the caller's generator, or without one from a
+// stream seeded by the arguments, so that the sample is a function of them.
+microsurface::WalkSample walk_sample(const MicrofacetDistribution& d, const microsurface::Facets& f, const Vec3& wo,
+                                     double uc, double u1, double u2, Rng* rng) {
+    if (rng) return microsurface::sample(d, f, wo, uc, u1, u2, *rng);
+    Rng local(hash_doubles({wo.x, wo.y, wo.z}), hash_doubles({uc, u1, u2}));
+    return microsurface::sample(d, f, wo, uc, u1, u2, local);
+}
+
 double multiple_diffuse_share(const MicrofacetDistribution& d) {
     return std::clamp(0.5 * std::sqrt(d.alpha_x() * d.alpha_y()), 0.02, 0.5);
 }
@@ -161,8 +170,7 @@ std::optional<InterfaceSample> DielectricInterface::sample(const Vec3& wo, doubl
     if (wo.z == 0) return std::nullopt;
     const double eta = eta_for(wo);
     if (multiple_scattering()) {
-        Rng local(hash_doubles({wo.x, wo.y, wo.z}), hash_doubles({uc, u1, u2}));
-        const auto w = microsurface::sample(distrib_, facets(), wo, uc, u1, u2, rng ? *rng : local);
+        const auto w = walk_sample(distrib_, facets(), wo, uc, u1, u2, rng);
         if (!w.ok) return std::nullopt;
         const Lobes lobe = same_side(wo, w.wi) ? Lobes::Reflection : Lobes::Transmission;
         // Restricting the lobes keeps the walk's law and drops the rest: unbiased.
@@ -279,8 +287,7 @@ std::optional<InterfaceSample> ConductorInterface::sample(const Vec3& wo, double
         return InterfaceSample{wi, specular(wo.z, mode).R / wi.z, 1.0, true};
     }
     if (multiple_scattering()) {
-        Rng local(hash_doubles({wo.x, wo.y, wo.z}), hash_doubles({uc, u1, u2}));
-        const auto w = microsurface::sample(distrib_, facets(), wo, uc, u1, u2, rng ? *rng : local);
+        const auto w = walk_sample(distrib_, facets(), wo, uc, u1, u2, rng);
         if (!w.ok || w.wi.z <= 0) return std::nullopt;
         const double pdf = this->pdf(wo, w.wi, lobes);
         if (!(pdf > 0)) return std::nullopt;
