@@ -19,7 +19,13 @@ using strata::Vec3;
 inline constexpr double kPi = 3.14159265358979323846;
 
 enum class Ndf { GGX, Beckmann };
-enum class Masking { HeightCorrelated, Separable };
+// HeightCorrelatedBeta: height-correlated for a reflection, and for a
+// refraction Heitz 2014's height-correlated form B(1 + Lambda_i, 1 + Lambda_o)
+// (the light must escape on the other side from the height it met the
+// surface at), which is what a multiple-scattering microsurface's first
+// order is; Walter et al. and HeightCorrelated use 1 / (1 + Lambda_i + Lambda_o)
+// for both.
+enum class Masking { HeightCorrelated, Separable, HeightCorrelatedBeta };
 
 struct Roughness {
     double ax, ay;
@@ -54,11 +60,29 @@ inline double smith_lambda(Ndf type, Roughness r, const Vec3& w) {
     return 0.5 * (std::erf(a) - 1.0) + std::exp(-a * a) / (2.0 * a * std::sqrt(kPi));
 }
 
+/// Smith Lambda extended below the horizon (Heitz et al. 2016): a ray heading
+/// down is certain to meet the surface, Lambda(w) = -1 - Lambda(-w) there.
+inline double smith_lambda_signed(Ndf type, Roughness r, const Vec3& w) {
+    const double l = smith_lambda(type, r, w);  // even in w
+    return w.z > 0 ? l : -1.0 - l;
+}
+
+/// Density of the normals visible from w, for w in either hemisphere:
+/// max(0, w.m) D(m) / ((1 + Lambda_signed(w)) w.z) (Heitz et al. 2016; the
+/// denominator is the surface's projected area seen from w).
+inline double visible_normal_density(Ndf type, Roughness r, const Vec3& w, const Vec3& m) {
+    const double c = strata::dot(w, m);
+    if (c <= 0 || m.z <= 0) return 0;
+    return c * ndf(type, r, m) / ((1.0 + smith_lambda_signed(type, r, w)) * w.z);
+}
+
 /// Masking-shadowing of the pair, with Walter's chi+ tests on the microfacet m.
 inline double smith_g2(Ndf type, Masking masking, Roughness r, const Vec3& i, const Vec3& o, const Vec3& m) {
     if (strata::dot(i, m) / i.z <= 0 || strata::dot(o, m) / o.z <= 0) return 0;
     const double li = smith_lambda(type, r, i), lo = smith_lambda(type, r, o);
-    if (masking == Masking::HeightCorrelated) return 1.0 / (1.0 + li + lo);
+    // std::beta (C++17 special functions), not the library's lgamma form.
+    if (masking == Masking::HeightCorrelatedBeta && i.z * o.z < 0) return std::beta(1.0 + li, 1.0 + lo);
+    if (masking != Masking::Separable) return 1.0 / (1.0 + li + lo);
     return 1.0 / ((1.0 + li) * (1.0 + lo));
 }
 
