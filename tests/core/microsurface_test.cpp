@@ -388,8 +388,9 @@ TEST(MicrosurfaceOrder1, IntegratedFirstOrderTransmittance) {
                             below ? "from below" : "from above", theta, t_single, t_beta,
                             100 * (1 - t_beta / t_single));
                 EXPECT_LE(t_beta, t_single * (1 + 1e-12));
-                if (theta == 0)
-                    EXPECT_NEAR(t_beta, t_single, 1e-9 * t_single);  // Lambda_o = 0: B(1, 1 + b) = 1 / (1 + b)
+                if (theta == 0) {  // Lambda_o = 0: B(1, 1 + b) = 1 / (1 + b)
+                    EXPECT_NEAR(t_beta, t_single, 1e-9 * t_single);
+                }
             }
         }
     }
@@ -553,7 +554,9 @@ TEST(MicrosurfaceReciprocity, SingleModelSatisfiesTheEtaSquaredRelationToRoundOf
         ASSERT_GT(a[0], 0) << p.kind;
         const double ea = eta_of(p.wo), eb = eta_of(p.wi);
         EXPECT_TRUE(close_relative(a / (ea * ea), b / (eb * eb), 1e-12)) << p.kind << " wo " << str(p.wo);
-        if (transmission(p)) EXPECT_GT(std::abs(a[0] - b[0]), 0.5 * a[0]) << "plain symmetry would pass here";
+        if (transmission(p)) {
+            EXPECT_GT(std::abs(a[0] - b[0]), 0.5 * a[0]) << "plain symmetry would pass here";
+        }
         // Importance mode is the adjoint: f*(wo, wi) = f(wi, wo).
         EXPECT_TRUE(close_relative(single.f(p.wo, p.wi, kImp, unused), b, 1e-12)) << p.kind;
     }
