@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -363,6 +364,28 @@ TEST(MicrosurfaceOrder1, FirstBounceMatchesTheHeightCorrelatedClosedForms) {
     EXPECT_GT(distinguished, 15);  // the B form is visible at these roughnesses
 }
 
+// A conductor's first bounce is the single (Cook-Torrance) model, per
+// channel, with the reference's complex-amplitude Fresnel.
+TEST(MicrosurfaceOrder1, ConductorFirstBounceIsTheSingleModel) {
+    const Spectrum eta{0.2, 0.92, 1.1}, k{3.9, 2.45, 2.14};
+    const microsurface::Facets facets{false, 1.0, 1.0, eta, k};
+    std::uint64_t seed = 4500;
+    for (const Rough& r : kOrder1Roughness) {
+        const MicrofacetDistribution D = distribution(r.type, r.ax, r.ay);
+        const auto surface = ref_surface(r.type, r.ax, r.ay, ref::Masking::HeightCorrelated);
+        for (const Pair& p : {Pair{dir(30, 0), dir(50, 160), "R"}, Pair{dir(80, 45), dir(75, 230), "R grazing"},
+                              Pair{dir(0, 0), dir(70, 20), "R normal to grazing"}}) {
+            const Measured walk = monte_carlo(10000, ++seed, [&](Rng& rng) {
+                return microsurface::estimate(D, facets, p.wo, p.wi, rng, 1, 1);
+            });
+            Spectrum expected;
+            for (std::size_t c = 0; c < kChannels; ++c)
+                expected[c] = ref::conductor_brdf(surface, eta[c], k[c], p.wi, p.wo) * p.wi.z;
+            EXPECT_TRUE(agree(walk, expected, kTol)) << name_of(r.type) << " " << r.ax << " " << r.ay << " " << p.kind;
+        }
+    }
+}
+
 // What the B form does to the order-1 transmittance (deterministic, by
 // quadrature of the reference over the hemisphere the light enters).
 TEST(MicrosurfaceOrder1, IntegratedFirstOrderTransmittance) {
@@ -654,8 +677,13 @@ void expect_histogram_matches_eval(const Interface& ifc, const Vec3& wo, const s
     };
     std::vector<Comparison> tests;
     double resolved_mass = 0, total_mass = 0;
-    for (std::size_t c = 0; c < kChannels; ++c) {
-        Comparison pool{"the unresolved bins", 0, 0, 0, 0};
+    // A dielectric's values are grey: one channel says it all (and keeps
+    // the Bonferroni count honest).
+    bool grey = true;
+    for (int b = 0; b < grid.size(); ++b)
+        grey = grey && sampled[std::size_t(b)].mean.is_grey() && evaluated[std::size_t(b)].mean.is_grey();
+    for (std::size_t c = 0; c < (grey ? 1 : kChannels); ++c) {
+        Comparison pool{"the unresolved bins, channel " + std::to_string(c), 0, 0, 0, 0};
         for (int b = 0; b < grid.size(); ++b) {
             const Measured &a = sampled[std::size_t(b)], &e = evaluated[std::size_t(b)];
             if (a.mean[c] == 0 && e.mean[c] == 0) continue;
@@ -676,8 +704,9 @@ void expect_histogram_matches_eval(const Interface& ifc, const Vec3& wo, const s
         if (pool.a > 0 || pool.e > 0) tests.push_back(pool);
     }
     const double threshold = z_for_two_sided(1e-3 / double(std::max<std::size_t>(1, tests.size())));
+    std::vector<std::pair<double, std::string>> failures;
     double worst = 0;
-    const Comparison* worst_test = nullptr;
+    std::string worst_where = "-";
     for (const Comparison& t : tests) {
         // The walk's weights are energies in [0, 1], so E[w^2 1_bin] <=
         // E[w 1_bin]: a bin's variance is at most its mass / N. With the
@@ -686,19 +715,25 @@ void expect_histogram_matches_eval(const Interface& ifc, const Vec3& wo, const s
         // takes the expected count for the same reason).
         const double var_a = std::max(t.sa * t.sa, std::max(0.0, t.e) / double(kWalks));
         const double z = std::abs(t.a - t.e) / std::sqrt(var_a + t.se * t.se);
-        EXPECT_LT(z, threshold) << what << ", " << t.where << ": sampled " << t.a << " +- " << t.sa << ", eval " << t.e
-                                << " +- " << t.se;
+        if (!(z < threshold)) {
+            std::ostringstream os;
+            os << t.where << ": sampled " << t.a << " +- " << t.sa << ", eval " << t.e << " +- " << t.se << ", z " << z;
+            failures.emplace_back(z, os.str());
+        }
         if (z > worst) {
             worst = z;
-            worst_test = &t;
+            worst_where = t.where;
         }
     }
-    ASSERT_GT(tests.size(), 100u) << what;
+    std::sort(failures.begin(), failures.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+    std::string listing;
+    for (std::size_t k = 0; k < std::min<std::size_t>(5, failures.size()); ++k) listing += "\n  " + failures[k].second;
+    EXPECT_TRUE(failures.empty()) << what << ": " << failures.size() << " of " << tests.size()
+                                  << " bins beyond z = " << threshold << ", the worst:" << listing;
+    ASSERT_GT(tests.size(), 40u) << what;
     EXPECT_GT(resolved_mass, 0.9 * total_mass) << what << ": too little of the mass is tested bin by bin";
-    std::printf(
-        "  %s: %zu tests (bins x channels), %.1f%% of the mass in resolved bins, worst z %.2f (threshold %.2f) in %s\n",
-        what.c_str(), tests.size(), 100 * resolved_mass / total_mass, worst, threshold,
-        worst_test ? worst_test->where.c_str() : "-");
+    std::printf("  %s: %zu tests, %.1f%% of the mass in resolved bins, worst z %.2f (threshold %.2f) in %s\n",
+                what.c_str(), tests.size(), 100 * resolved_mass / total_mass, worst, threshold, worst_where.c_str());
 }
 
 TEST(MicrosurfaceHistogram, EvalMatchesTheSampledDensity) {
@@ -784,6 +819,7 @@ private:
 // below). Chi-square, p > 1e-4 per case (20 cases).
 TEST(MicrosurfaceVisibleNormals, SampleVisibleFromMatchesItsDensityForAnyDirection) {
     std::uint64_t seed = 8000;
+    double min_p = 1;
     for (const Distribution type : {Distribution::GGX, Distribution::Beckmann})
         for (const bool aniso : {false, true}) {
             const double ax = 0.7, ay = aniso ? 0.35 : 0.7;
@@ -822,8 +858,10 @@ TEST(MicrosurfaceVisibleNormals, SampleVisibleFromMatchesItsDensityForAnyDirecti
                 for (double& e : expected) e *= kSamples;
                 const Chi2Result r = chi2_test(observed, expected);
                 EXPECT_GT(r.p_value, 1e-4) << what << ": " << r.summary();
+                min_p = std::min(min_p, r.p_value);
             }
         }
+    std::printf("  visible normals: smallest chi-square p-value of the 20 cases %.3g\n", min_p);
 }
 
 // Kolmogorov-Smirnov: the largest gap between the empirical CDF of the
