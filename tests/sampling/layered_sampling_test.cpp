@@ -16,6 +16,7 @@
 #include "strata/material_io.h"
 #include "strata/mis.h"
 #include "strata/sampling.h"
+#include "support/entry_density.h"
 #include "support/sphere_histogram.h"
 #include "support/stacks.h"
 #include "support/stats.h"
@@ -220,15 +221,14 @@ double pdf_total(const LayeredBSDF& bsdf, const Vec3& wo) {
     auto exits = [&](const Vec3& w) { return st.num_interfaces() == 1 || w.z * wo.z > 0; };
     const bool exact_entry = !entry.delta();
     double first = 0;
-    if (exact_entry) {
+    if (exact_entry) {  // entry_density.h: sample() draws the walk where the entry scatters multiply
         Rng rng(5, 5);
         const int n = 1 << 20;
-        int hits = 0;
-        for (int i = 0; i < n; ++i) {
-            const auto s = entry.sample(wo, rng.next(), rng.next(), rng.next(), TransportMode::Radiance);
-            if (s && s->pdf > 0 && exits(s->wi)) ++hits;
-        }
-        first = double(hits) / n / S;
+        double hits = 0;
+        sample_entry_density(entry, wo, n, rng, [&](const Vec3& w, double weight) {
+            if (exits(w)) hits += weight;
+        });
+        first = hits / n / S;
     }
     const SphereGrid grid(120, 240);  // fine enough for the table's edges: 90 x 180 is off by up to 1%
     double rest = 0;
@@ -244,7 +244,7 @@ double pdf_total(const LayeredBSDF& bsdf, const Vec3& wo) {
 
 TEST(PdfNormalisation, EveryExampleWithinOnePercent) {
     for (const char* name : {"plastic", "rough-plastic", "coated-gold", "lacquered-copper", "car-paint",
-                             "translucent-sheet", "semi-infinite"}) {
+                             "translucent-sheet", "semi-infinite", "frosted-glass", "pastel-satin"}) {
         const LayeredBSDF bsdf(example(name), quick_options());
         for (double theta : {0.0, 45.0, 80.0, 140.0}) {
             if (theta > 90 && !bsdf.stack().transmissive()) continue;

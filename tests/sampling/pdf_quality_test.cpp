@@ -10,6 +10,7 @@
 
 #include "strata/bsdf.h"
 #include "strata/material_io.h"
+#include "support/entry_density.h"
 #include "support/sphere_histogram.h"
 
 namespace strata::test {
@@ -35,13 +36,12 @@ L1 l1_distance(const LayeredBSDF& bsdf, const Vec3& wo, int n) {
             return exact_entry && exits(w) ? p - entry.pdf(wo, w) / S : p;
         },
         3);
-    if (exact_entry) {  // the possibly sharp first-exit lobe, by sampling it
+    if (exact_entry) {  // the possibly sharp first-exit lobe, by sampling it (its law: entry_density.h)
         Rng rng(3, 1);
         const int m = 1 << 21;
-        for (int i = 0; i < m; ++i) {
-            const auto s = entry.sample(wo, rng.next(), rng.next(), rng.next(), TransportMode::Radiance);
-            if (s && s->pdf > 0 && exits(s->wi)) model[std::size_t(grid.bin(s->wi))] += 1.0 / m / S;
-        }
+        sample_entry_density(entry, wo, m, rng, [&](const Vec3& w, double weight) {
+            if (exits(w)) model[std::size_t(grid.bin(w))] += weight / m / S;
+        });
     }
     std::vector<double> actual(model.size(), 0.0);
     Rng rng(77, 7);
@@ -65,7 +65,7 @@ L1 l1_distance(const LayeredBSDF& bsdf, const Vec3& wo, int n) {
 // which a renderer with few materials may choose for closer MIS weights.
 void expect_close_on_the_examples(const BSDFOptions& options, double bound, const char* fit) {
     for (const char* name : {"plastic", "rough-plastic", "coated-gold", "lacquered-copper", "car-paint",
-                             "translucent-sheet", "semi-infinite"}) {
+                             "translucent-sheet", "semi-infinite", "frosted-glass", "pastel-satin"}) {
         const LayeredBSDF bsdf(
             Stack(load_material(std::string(STRATA_SOURCE_DIR) + "/examples/materials/" + name + ".json")), options);
         for (double theta : {20.0, 60.0}) {
@@ -84,7 +84,7 @@ TEST(PdfQuality, L1DistanceToTheSampledDensityOnTheExamples) {
 TEST(PdfQuality, LargerFitIsCloser) {
     BSDFOptions o;
     o.pdf = PdfModelOptions::large();
-    expect_close_on_the_examples(o, 0.2, "larger");  // measured 0.08-0.18
+    expect_close_on_the_examples(o, 0.2, "larger");  // measured 0.07-0.18
 }
 
 }  // namespace
