@@ -4,14 +4,15 @@
 //    benchmark setting that makes paths long; it biases the estimate), with
 //    Russian roulette off so that both subpaths have exactly L vertices.
 // 2. Efficiency = 1 / (relative variance x time per sample), bdpt vs uni at
-//    fixed direction pairs: counters "rel_var" and "efficiency" (per second),
+//    fixed direction pairs: counters "rel_var" and "efficiency" (per second;
+//    bench_efficiency.h),
 //    on the three stacks and on two where bdpt is the one that wins.
 #include <benchmark/benchmark.h>
 
-#include <ctime>
 #include <limits>
 #include <string>
 
+#include "bench_efficiency.h"
 #include "strata/estimators.h"
 #include "strata/material_io.h"
 
@@ -105,30 +106,7 @@ void BM_Weights(benchmark::State& state, Method m) {
 BENCHMARK_CAPTURE(BM_Weights, bdpt, Method::Bdpt)->Arg(4)->Arg(16)->Arg(64)->Arg(256)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Weights, bdpt_naive, Method::BdptNaive)->Arg(4)->Arg(16)->Arg(64)->Arg(256)->Unit(benchmark::kMicrosecond);
 
-// Efficiency counter: relative variance (mean over channels of var / mean^2)
-// of single samples, times the measured seconds per sample.
-void efficiency(benchmark::State& state, const StackDesc& desc, Method m, const Vec3& wi, const Vec3& wo) {
-    const Stack stack(desc);
-    Rng rng(11);
-    double n = 0;
-    Spectrum mean(0.0), m2(0.0);
-    // CPU time of this thread: the shared VM's other load does not count.
-    const std::clock_t t0 = std::clock();
-    for (auto _ : state) {
-        const Spectrum x = eval_sample(m, stack, wi, wo, rng);
-        n += 1;
-        const Spectrum delta = x - mean;
-        mean += delta / n;
-        m2 += delta * (x - mean);
-    }
-    const double secs = double(std::clock() - t0) / CLOCKS_PER_SEC;
-    double rel = 0;
-    for (std::size_t c = 0; c < Spectrum::size(); ++c) rel += m2[c] / (n - 1) / (mean[c] * mean[c]);
-    rel /= double(Spectrum::size());
-    state.counters["rel_var"] = rel;
-    state.counters["us_per_sample"] = 1e6 * secs / n;
-    state.counters["efficiency"] = 1.0 / (rel * secs / n);
-}
+using strata_bench::efficiency;  // bench_efficiency.h
 
 const Vec3 kWi = direction_from_degrees(30, 0), kWo = direction_from_degrees(45, 180);
 void BM_Eff_ThickBright(benchmark::State& s, Method m) { efficiency(s, thick_bright(), m, kWi, kWo); }
