@@ -4,31 +4,13 @@
 
 #include <string>
 
+#include "bench_stacks.h"
 #include "strata/estimators.h"
 #include "strata/material_io.h"
 
 namespace {
 
 using namespace strata;
-
-StackDesc coated_diffuse() {
-    // Rough coat alpha 0.3, scattering slab of optical depth 0.5, albedo 0.8, g 0.3, diffuse base 0.6.
-    StackDesc d;
-    InterfaceDesc coat;
-    coat.alpha_x = coat.alpha_y = 0.3;
-    InterfaceDesc base;
-    base.kind = InterfaceDesc::Kind::Diffuse;
-    base.reflectance = Spectrum(0.6);
-    Slab slab;
-    slab.ior = 1.5;
-    slab.thickness = 0.5;
-    slab.sigma_t = Spectrum(1.0);
-    slab.albedo = Spectrum(0.8);
-    slab.phase = HenyeyGreenstein(0.3);
-    d.interfaces = {coat, base};
-    d.slabs = {slab};
-    return d;
-}
 
 void run_eval(benchmark::State& state, const Stack& stack) {
     Rng rng(7);
@@ -42,7 +24,7 @@ void run_eval(benchmark::State& state, const Stack& stack) {
 }
 
 void BM_EvalUni_CoatedDiffuse(benchmark::State& state) {
-    static const Stack stack(coated_diffuse());
+    static const Stack stack(strata_bench::m1_coated_diffuse());  // M1, bench_stacks.h
     run_eval(state, stack);
 }
 BENCHMARK(BM_EvalUni_CoatedDiffuse);
