@@ -39,12 +39,6 @@ std::optional<Vec3> half_vector(const Vec3& wo, const Vec3& wi, double etap) {
 // w, D_visible(w, m) / (4 |w.m|) = G1(w) D(m) / (4 |w.z|), from D(m) and Lambda(w).
 double reflection_pdf(double D, double lambda_w, double w_z) { return D / ((1.0 + lambda_w) * 4.0 * std::abs(w_z)); }
 
-// The stand-in density of a multiple-scattering interface mixes the
-// single-scattering sampler's density with a cosine lobe, which keeps it
-// positive wherever the walk can land (where no single microfacet reflects
-// or refracts, several can). The lobe's share grows with the roughness, as
-// the share of multiply scattered light does; any deterministic choice keeps
-// MIS unbiased, this one only aims at low variance (docs/microsurface.md).
 // Height-correlated shadowing-masking of a refraction: the probability that
 // light entering from wo escapes below along wi from the height where it
 // met the surface, B(1 + Lambda_o, 1 + Lambda_i) (docs/microsurface.md).
@@ -63,6 +57,12 @@ microsurface::WalkSample walk_sample(const MicrofacetDistribution& d, const micr
     return microsurface::sample(d, f, wo, uc, u1, u2, local);
 }
 
+// The stand-in density of a multiple-scattering interface mixes the
+// single-scattering sampler's density with a cosine lobe, which keeps it
+// positive wherever the walk can land (where no single microfacet reflects
+// or refracts, several can). The lobe's share grows with the roughness, as
+// the share of multiply scattered light does; any deterministic choice keeps
+// MIS unbiased, this one only aims at low variance (docs/microsurface.md).
 double multiple_diffuse_share(const MicrofacetDistribution& d) {
     return std::clamp(0.5 * std::sqrt(d.alpha_x() * d.alpha_y()), 0.02, 0.5);
 }

@@ -26,9 +26,11 @@ namespace strata {
 ///  * Single: light scatters once on the microsurface (Walter et al. 2007;
 ///    pbrt-v4, Mitsuba, layerlab); what bounces more than once is lost.
 ///  * Multiple: the Heitz et al. 2016 random walk, every order of bounces.
-///    Its single-scattering order is exactly the Single model (with
-///    height-correlated shadowing), so the two differ only by the energy
-///    that Single loses.
+///    Its first order is the exact height-correlated Smith model: the Single
+///    model's reflection, and for refraction the correlated G2 =
+///    B(1 + Lambda_o, 1 + Lambda_i) where Single (like Walter et al. and
+///    pbrt-v4) uses 1 / (1 + Lambda_o + Lambda_i); the two agree at normal
+///    incidence and low roughness (docs/microsurface.md).
 enum class Microsurface : std::uint8_t { Single, Multiple };
 
 namespace microsurface {
