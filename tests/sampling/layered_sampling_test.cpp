@@ -5,6 +5,7 @@
 #include <cmath>
 #include <optional>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -37,6 +38,41 @@ BSDFOptions quick_options() {
     BSDFOptions o;
     o.pdf.walks_per_row = 1 << 13;
     return o;
+}
+
+// Multiple-scattering microsurfaces: at the entry (from either side), inside
+// and at the base; one interface alone (no inner part) too.
+const std::vector<std::string>& multiple_materials() {
+    static const std::vector<std::string> list = {
+        R"({"name": "ms-rough-plastic", "layers": [
+            {"type": "dielectric", "roughness": 0.3, "microsurface": "multiple"},
+            {"type": "medium", "ior": 1.5, "thickness": 0.3, "sigma_t": 0.5, "albedo": 0.8},
+            {"type": "diffuse", "reflectance": [0.8, 0.6, 0.4]}]})",
+        R"({"name": "ms-coated-copper", "layers": [
+            {"type": "dielectric", "roughness": 1.0, "microsurface": "multiple"},
+            {"type": "medium", "ior": 1.5, "thickness": 0.5, "sigma_t": 0},
+            {"type": "conductor", "eta": [0.2, 0.92, 1.1], "k": [3.9, 2.45, 2.14], "roughness": 0.5, "microsurface": "multiple"}]})",
+        // Its entries are isotropic: PdfModel tabulates the first-exit mass at one
+        // azimuth of wo, which an anisotropic entry makes azimuth-dependent.
+        R"({"name": "ms-frosted-sheet", "layers": [
+            {"type": "dielectric", "roughness": 0.4, "distribution": "beckmann", "microsurface": "multiple"},
+            {"type": "medium", "ior": 1.4, "thickness": 0.5, "sigma_t": 1, "albedo": 0.9, "g": 0.5},
+            {"type": "dielectric", "roughness": [0.5, 0.2], "microsurface": "multiple"},
+            {"type": "medium", "ior": 1.6, "thickness": 0.3, "sigma_t": 0},
+            {"type": "dielectric", "roughness": 0.3, "microsurface": "multiple"}]})",
+        R"({"name": "ms-rough-glass", "bottom": {"ior": 1.5},
+            "layers": [{"type": "dielectric", "roughness": 0.6, "microsurface": "multiple"}]})",
+        R"({"name": "ms-rough-metal", "layers": [
+            {"type": "conductor", "eta": [0.2, 0.92, 1.1], "k": [3.9, 2.45, 2.14], "roughness": 0.8, "microsurface": "multiple"}]})",
+    };
+    return list;
+}
+Stack multiple_material(const std::string& name) {
+    for (const std::string& json : multiple_materials()) {
+        Stack s = stack_from_json(json);
+        if (s.name() == name) return s;
+    }
+    throw std::invalid_argument("no material " + name);
 }
 
 // ------------------------------------------------------ weighted histogram
@@ -129,6 +165,13 @@ TEST(WeightedHistogram, ImportanceAndRadianceDifferByTheIndexRatioSquared) {
     EXPECT_GT(imp.mean()[0], 0.5);  // most of the light goes in
 }
 
+// sample() of multiple-scattering materials (the walk's exact weights, reported
+// with the stand-in density) against eval (stochastic interface estimates).
+TEST(WeightedHistogram, MultipleScattering) {
+    weighted_histogram_check(multiple_material("ms-rough-plastic"), direction_from_degrees(40, 0));
+    weighted_histogram_check(multiple_material("ms-frosted-sheet"), direction_from_degrees(135, 90));
+}
+
 TEST(WeightedHistogram, StratifiedRendererSamples) {
     weighted_histogram_check(example("rough-plastic"), direction_from_degrees(40, 0), true);
     weighted_histogram_check(example("translucent-sheet"), direction_from_degrees(135, 90), true);
@@ -213,9 +256,15 @@ TEST(RendererSample, StratifiedMeanMatchesRandomSampling) {
 // Integral of pdf over the sphere plus the delta share. The first-exit lobe
 // (possibly very sharp) is integrated by sampling the entry interface; the
 // rest by Gauss-Legendre quadrature, where it is a smooth tabulated density.
+// A multiple-scattering entry's density is a stand-in (interfaces.h), its
+// single-scattering twin's density (1 - m) p_single plus a cosine lobe of
+// weight m (docs/microsurface.md): its sharp part is integrated by sampling
+// the twin, and the smooth lobe stays in the quadrature.
 double pdf_total(const LayeredBSDF& bsdf, const Vec3& wo) {
     const Stack& st = bsdf.stack();
     const Interface& entry = st.interface(wo.z > 0 ? 0 : st.num_interfaces() - 1);
+    const Interface sharp = entry.single_scattering();  // entry itself unless it scatters multiply
+    const double share = 1.0 - entry.diffuse_share();  // 1 unless it scatters multiply
     const double S = bsdf.pdf_model().success_probability(wo);
     auto exits = [&](const Vec3& w) { return st.num_interfaces() == 1 || w.z * wo.z > 0; };
     const bool exact_entry = !entry.delta();
@@ -225,17 +274,17 @@ double pdf_total(const LayeredBSDF& bsdf, const Vec3& wo) {
         const int n = 1 << 20;
         int hits = 0;
         for (int i = 0; i < n; ++i) {
-            const auto s = entry.sample(wo, rng.next(), rng.next(), rng.next(), TransportMode::Radiance);
+            const auto s = sharp.sample(wo, rng.next(), rng.next(), rng.next(), TransportMode::Radiance);
             if (s && s->pdf > 0 && exits(s->wi)) ++hits;
         }
-        first = double(hits) / n / S;
+        first = share * double(hits) / n / S;
     }
     const SphereGrid grid(120, 240);  // fine enough for the table's edges: 90 x 180 is off by up to 1%
     double rest = 0;
     for (double v : grid.integrate(
              [&](const Vec3& w) {
                  const double p = bsdf.pdf(wo, w);
-                 return exact_entry && exits(w) ? p - entry.pdf(wo, w) / S : p;
+                 return exact_entry && exits(w) ? p - share * sharp.pdf(wo, w) / S : p;
              },
              4))
         rest += v;
@@ -276,6 +325,17 @@ TEST(PdfNormalisation, RandomStacksWithinOnePercent) {
         for (double theta : {10.0, 60.0, 120.0}) {
             if (theta > 90 && !bsdf.stack().transmissive()) continue;
             EXPECT_NEAR(pdf_total(bsdf, direction_from_degrees(theta, -40)), 1.0, 0.01) << json << " theta " << theta;
+        }
+    }
+}
+
+TEST(PdfNormalisation, MultipleScatteringWithinOnePercent) {
+    for (const std::string& json : multiple_materials()) {
+        const LayeredBSDF bsdf(stack_from_json(json), quick_options());
+        for (double theta : {30.0, 85.0, 140.0}) {
+            if (theta > 90 && !bsdf.stack().transmissive()) continue;
+            EXPECT_NEAR(pdf_total(bsdf, direction_from_degrees(theta, 25)), 1.0, 0.01)
+                << bsdf.stack().name() << " theta_o = " << theta;
         }
     }
 }
@@ -321,6 +381,10 @@ TEST(MisRenderer, MatchesAlbedo) {
     mis_check(example("rough-plastic"), direction_from_degrees(35, 0));
     mis_check(example("plastic"), direction_from_degrees(70, 0));
     mis_check(example("translucent-sheet"), direction_from_degrees(50, 0));
+}
+
+TEST(MisRenderer, MultipleScatteringMatchesAlbedo) {
+    mis_check(multiple_material("ms-coated-copper"), direction_from_degrees(35, 0));
 }
 
 TEST(MisRenderer, LambertianClosedForm) {
