@@ -7,10 +7,13 @@
 // Interfaces (any position): smooth dielectric, rough dielectric (GGX 0.3),
 // glossy dielectric (GGX 0.02), index-matched (roughness 0.3, equal IORs on
 // both sides: the format makes it a pass-through, so the "rough but matched"
-// path is exercised). The last interface may also be a smooth conductor, a
-// rough conductor (0.3), a diffuse base, or a smooth dielectric to a bottom
-// exterior of IOR 1.33 (water). Slabs (thickness 0.5): clear, absorbing only,
-// scattering (grey, g 0.5), chromatic (per-channel sigma_t and albedo, g 0.3).
+// path is exercised), and the rough dielectric with a multiple-scattering
+// microsurface (GGX 0.3, "microsurface": "multiple": a stochastic interface,
+// docs/microsurface.md). The last interface may also be a smooth conductor, a
+// rough conductor (0.3), the same rough conductor scattering multiply, a
+// diffuse base, or a smooth dielectric to a bottom exterior of IOR 1.33
+// (water). Slabs (thickness 0.5): clear, absorbing only, scattering (grey,
+// g 0.5), chromatic (per-channel sigma_t and albedo, g 0.3).
 //
 // IORs: exterior above 1.0, slab 0 1.5, slab 1 1.8, exterior below 1.0 (1.33
 // for the water base), so that every non-matched interface really separates
@@ -20,9 +23,13 @@
 // interface copies its upper neighbour's index down (an interior or last one)
 // or, at the top, sets the exterior above to slab 0's index.
 //
-// Full grid: 8 + 4·4·8 + 4·4·4·4·8 = 2184 classes. Reduced grid (CI): every
-// 1- and 2-interface class (136) plus 128 of the 3-interface ones, chosen by
-// design (covering rule at reduced_grid() below), 264 in all.
+// Full grid: 10 + 5·4·10 + 5·4·5·4·10 = 4210 classes, of which the 2184 of
+// the kinds without multiple scattering (8 + 4·4·8 + 4·4·4·4·8) were the
+// grid before it. Reduced grid (CI): every 1- and 2-interface class (210, the
+// 74 with a multiple-scattering interface among them), 128 3-interface
+// classes of the other kinds and 36 with a multiple-scattering interface,
+// each set chosen by design (covering rules at reduced_grid() below), 374 in
+// all.
 #pragma once
 
 #include <array>
@@ -37,15 +44,29 @@
 
 namespace strata::test::grid {
 
-enum class Iface { Smooth, Rough, Glossy, Matched, Conductor, RoughConductor, Diffuse, SmoothToWater };
+// Multiple: the rough dielectric scattering multiply on its microsurface;
+// MultipleConductor: the rough conductor likewise.
+enum class Iface {
+    Smooth, Rough, Glossy, Matched, Conductor, RoughConductor, Diffuse, SmoothToWater, Multiple, MultipleConductor
+};
 enum class Slab { Clear, Absorbing, Scattering, Chromatic };
 
 /// Kinds allowed above the last interface, and at the last one.
-inline constexpr std::array<Iface, 4> kInnerIfaces = {Iface::Smooth, Iface::Rough, Iface::Glossy, Iface::Matched};
-inline constexpr std::array<Iface, 8> kLastIfaces = {Iface::Smooth,    Iface::Rough,          Iface::Glossy,
-                                                     Iface::Matched,   Iface::Conductor,      Iface::RoughConductor,
-                                                     Iface::Diffuse,   Iface::SmoothToWater};
+inline constexpr std::array<Iface, 5> kInnerIfaces = {Iface::Smooth, Iface::Rough, Iface::Glossy, Iface::Matched,
+                                                      Iface::Multiple};
+inline constexpr std::array<Iface, 10> kLastIfaces = {
+    Iface::Smooth,         Iface::Rough,   Iface::Glossy,        Iface::Matched,  Iface::Conductor,
+    Iface::RoughConductor, Iface::Diffuse, Iface::SmoothToWater, Iface::Multiple, Iface::MultipleConductor};
+/// The kinds without a multiple-scattering microsurface (the grid before it):
+/// the first 4 and 8 of the lists above.
+inline constexpr std::array<Iface, 4> kClassicInnerIfaces = {Iface::Smooth, Iface::Rough, Iface::Glossy,
+                                                             Iface::Matched};
+inline constexpr std::array<Iface, 8> kClassicLastIfaces = {Iface::Smooth,         Iface::Rough,   Iface::Glossy,
+                                                            Iface::Matched,        Iface::Conductor,
+                                                            Iface::RoughConductor, Iface::Diffuse, Iface::SmoothToWater};
 inline constexpr std::array<Slab, 4> kSlabs = {Slab::Clear, Slab::Absorbing, Slab::Scattering, Slab::Chromatic};
+
+inline constexpr bool multiple_scattering(Iface f) { return f == Iface::Multiple || f == Iface::MultipleConductor; }
 
 inline const char* name_of(Iface f) {
     switch (f) {
@@ -57,6 +78,8 @@ inline const char* name_of(Iface f) {
         case Iface::RoughConductor: return "metal0.3";
         case Iface::Diffuse: return "diffuse";
         case Iface::SmoothToWater: return "smooth>1.33";
+        case Iface::Multiple: return "multi0.3";
+        case Iface::MultipleConductor: return "multimetal0.3";
     }
     return "?";
 }
@@ -101,7 +124,8 @@ struct StackClass {
     /// estimate of it be.
     bool all_delta() const {
         for (Iface f : interfaces)
-            if (f == Iface::Rough || f == Iface::Glossy || f == Iface::RoughConductor || f == Iface::Diffuse)
+            if (f == Iface::Rough || f == Iface::Glossy || f == Iface::RoughConductor || f == Iface::Diffuse ||
+                multiple_scattering(f))
                 return false;
         for (Slab s : slabs)
             if (s == Slab::Scattering || s == Slab::Chromatic) return false;
@@ -109,7 +133,14 @@ struct StackClass {
     }
     bool opaque_base() const {
         const Iface last = interfaces.back();
-        return last == Iface::Conductor || last == Iface::RoughConductor || last == Iface::Diffuse;
+        return last == Iface::Conductor || last == Iface::RoughConductor || last == Iface::MultipleConductor ||
+               last == Iface::Diffuse;
+    }
+    /// Some interface scatters multiply on its microsurface.
+    bool multiple() const {
+        for (Iface f : interfaces)
+            if (multiple_scattering(f)) return true;
+        return false;
     }
 
     nlohmann::json json() const {
@@ -147,6 +178,9 @@ struct StackClass {
             case Iface::Conductor: return {{"type", "conductor"}, {"eta", eta}, {"k", k}, {"roughness", 0}};
             case Iface::RoughConductor: return {{"type", "conductor"}, {"eta", eta}, {"k", k}, {"roughness", 0.3}};
             case Iface::Diffuse: return {{"type", "diffuse"}, {"reflectance", {0.8, 0.65, 0.5}}};
+            case Iface::Multiple: return {{"type", "dielectric"}, {"roughness", 0.3}, {"microsurface", "multiple"}};
+            case Iface::MultipleConductor:
+                return {{"type", "conductor"}, {"eta", eta}, {"k", k}, {"roughness", 0.3}, {"microsurface", "multiple"}};
         }
         return {};
     }
@@ -166,7 +200,7 @@ struct StackClass {
     }
 };
 
-/// Every class of 1, 2 and 3 interfaces (2184), shortest first.
+/// Every class of 1, 2 and 3 interfaces (4210), shortest first.
 inline std::vector<StackClass> full_grid() {
     std::vector<StackClass> out;
     for (Iface l : kLastIfaces) out.push_back({{l}, {}});
@@ -181,12 +215,16 @@ inline std::vector<StackClass> full_grid() {
     return out;
 }
 
-/// The CI grid: all 1- and 2-interface classes, and 128 3-interface classes
-/// I0|S0|I1|S1|I2 built as follows. The lower triple (I1, S1, I2) runs over
-/// all 4·4·8 = 128 combinations, with indices (a, b, c) into kInnerIfaces,
-/// kSlabs, kLastIfaces; the upper pair is a cyclic (Latin) function of them:
-///     S0 = kSlabs[(b + c + 2) % 4],  I0 = kInnerIfaces[(a + b + 2c) % 4].
-/// Covering rule (checked by StackGrid.ReducedGridCovers): every combination of
+/// The CI grid: all 1- and 2-interface classes (those with a multiple-
+/// scattering interface included), and two designed sets of 3-interface
+/// classes I0|S0|I1|S1|I2.
+///
+/// Classic (128 classes, no multiple-scattering interface): the lower triple
+/// (I1, S1, I2) runs over all 4·4·8 = 128 combinations, with indices (a, b, c)
+/// into kClassicInnerIfaces, kSlabs, kClassicLastIfaces; the upper pair is a
+/// cyclic (Latin) function of them:
+///     S0 = kSlabs[(b + c + 2) % 4],  I0 = kClassicInnerIfaces[(a + b + 2c) % 4].
+/// Covering rule (checked by StackGridDesign.ReducedGridCovers): every combination of
 ///  - the two adjacent (interface, slab, interface) triples, (I0, S0, I1) and
 ///    (I1, S1, I2), appears at least once (for fixed a, (S0, I0) takes all 16
 ///    values as (b, c) runs: for fixed S0, c runs over 0..7 and I0 = S0 + a + c - 2);
@@ -195,6 +233,24 @@ inline std::vector<StackClass> full_grid() {
 /// 128 is the least any such design can have (the lower triple alone needs it).
 /// The constant 2 (any constant keeps the rule) puts the first clear coat a
 /// user reported, smooth|clear|smooth|clear|diffuse, into the grid.
+///
+/// Multiple scattering (36 classes), one block per place a multiple-scattering
+/// kind can take, with indices into kInnerIfaces, kSlabs and kLastIfaces:
+///  - I1 = multi0.3, the interior interface lit from both sides (16): for
+///    b0, b1 in 0..3 and r = 4 b0 + b1, S0 = kSlabs[b0], S1 = kSlabs[b1],
+///    I0 = kInnerIfaces[r % 5], I2 = kLastIfaces[r % 10];
+///  - I0 = multi0.3 (10): for r in 0..9, S0 = kSlabs[r % 4],
+///    I1 = kInnerIfaces[(r + 1) % 5], S1 = kSlabs[(r + r / 4) % 4], I2 = kLastIfaces[r];
+///  - I2 = multi0.3 (5): for r in 0..4, I0 = kInnerIfaces[(2r + 2) % 5],
+///    S0 = kSlabs[r % 4], I1 = kInnerIfaces[r], S1 = kSlabs[(r + 2) % 4];
+///  - I2 = multimetal0.3 (5): for r in 0..4, I0 = kInnerIfaces[(2r + 3) % 5],
+///    S0 = kSlabs[(r + 1) % 4], I1 = kInnerIfaces[(r + 2) % 5], S1 = kSlabs[(r + 3) % 4].
+/// Covering rule (checked by StackGridDesign.ReducedGridCovers): for each
+/// multiple-scattering kind at each position it can take, every type at every
+/// other position appears with it at least once, and an interior multi0.3
+/// meets every pair of slab types (S0, S1). The 36 are distinct, and none is a
+/// classic class. (The two-interface classes already hold every adjacent
+/// triple with a multiple-scattering interface below a slab.)
 inline std::vector<StackClass> reduced_grid() {
     std::vector<StackClass> out;
     for (const StackClass& c : full_grid())
@@ -202,8 +258,22 @@ inline std::vector<StackClass> reduced_grid() {
     for (std::size_t a = 0; a < 4; ++a)
         for (std::size_t b = 0; b < 4; ++b)
             for (std::size_t c = 0; c < 8; ++c)
-                out.push_back({{kInnerIfaces[(a + b + 2 * c) % 4], kInnerIfaces[a], kLastIfaces[c]},
+                out.push_back({{kClassicInnerIfaces[(a + b + 2 * c) % 4], kClassicInnerIfaces[a], kClassicLastIfaces[c]},
                                {kSlabs[(b + c + 2) % 4], kSlabs[b]}});
+    const auto& I = kInnerIfaces;
+    const auto& L = kLastIfaces;
+    const auto& S = kSlabs;
+    for (std::size_t b0 = 0; b0 < 4; ++b0)
+        for (std::size_t b1 = 0; b1 < 4; ++b1) {
+            const std::size_t r = 4 * b0 + b1;
+            out.push_back({{I[r % 5], Iface::Multiple, L[r % 10]}, {S[b0], S[b1]}});
+        }
+    for (std::size_t r = 0; r < 10; ++r)
+        out.push_back({{Iface::Multiple, I[(r + 1) % 5], L[r]}, {S[r % 4], S[(r + r / 4) % 4]}});
+    for (std::size_t r = 0; r < 5; ++r)
+        out.push_back({{I[(2 * r + 2) % 5], I[r], Iface::Multiple}, {S[r % 4], S[(r + 2) % 4]}});
+    for (std::size_t r = 0; r < 5; ++r)
+        out.push_back({{I[(2 * r + 3) % 5], I[(r + 2) % 5], Iface::MultipleConductor}, {S[(r + 1) % 4], S[(r + 3) % 4]}});
     return out;
 }
 

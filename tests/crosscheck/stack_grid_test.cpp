@@ -92,6 +92,7 @@ const std::vector<std::string> kSmokeClasses = {
     "glossy0.02|scatter|smooth",
     "matched0.3|chroma|metal0.3",
     "smooth|clear|smooth|clear|diffuse",  // the first clear coat a user wrote
+    "multi0.3|scatter|multimetal0.3",     // both multiple-scattering kinds
 };
 
 double scale() { return robust::test_scale(); }
@@ -542,8 +543,11 @@ INSTANTIATE_TEST_SUITE_P(Grid, StackGrid, ::testing::ValuesIn(classes()),
 TEST(StackGridDesign, SizesNamesAndMaterials) {
     const auto full = grid::full_grid();
     const auto reduced = grid::reduced_grid();
-    EXPECT_EQ(full.size(), 8u + 4 * 4 * 8 + 4 * 4 * 4 * 4 * 8);
-    EXPECT_EQ(reduced.size(), 8u + 4 * 4 * 8 + 128);
+    EXPECT_EQ(full.size(), 10u + 5 * 4 * 10 + 5 * 4 * 5 * 4 * 10);
+    EXPECT_EQ(reduced.size(), 10u + 5 * 4 * 10 + 128 + 36);
+    // The classes without multiple scattering are the grid before it.
+    const auto classic = std::count_if(full.begin(), full.end(), [](const auto& c) { return !c.multiple(); });
+    EXPECT_EQ(classic, 8 + 4 * 4 * 8 + 4 * 4 * 4 * 4 * 8);
     std::set<std::string> names, test_names;
     for (const auto& c : full) {
         names.insert(c.name());
@@ -558,40 +562,90 @@ TEST(StackGridDesign, SizesNamesAndMaterials) {
             if (kind == grid::Iface::Matched) EXPECT_EQ(above, below) << c.name() << " interface " << i;
             else if (!c.opaque_base() || i + 1 < s.num_interfaces())
                 EXPECT_GE(std::abs(above - below), 0.15) << c.name() << " interface " << i;
+            // The multiple-scattering kinds are, and only they are.
+            EXPECT_EQ(s.interface(i).multiple_scattering(), grid::multiple_scattering(kind)) << c.name() << " interface " << i;
         }
     }
     EXPECT_EQ(names.size(), full.size());
     EXPECT_EQ(test_names.size(), full.size());
+    std::set<std::string> reduced_names;
+    for (const auto& c : reduced) reduced_names.insert(c.name());
+    EXPECT_EQ(reduced_names.size(), reduced.size()) << "a class twice in the reduced grid";
     const std::string user_coat = "smooth|clear|smooth|clear|diffuse";  // uni gave f = 0 for it
-    EXPECT_TRUE(std::any_of(reduced.begin(), reduced.end(), [&](const auto& c) { return c.name() == user_coat; }));
-    for (const auto& want : kSmokeClasses)
-        EXPECT_TRUE(std::any_of(reduced.begin(), reduced.end(), [&](const auto& c) { return c.name() == want; }))
-            << want;
+    EXPECT_TRUE(reduced_names.count(user_coat));
+    for (const auto& want : kSmokeClasses) EXPECT_TRUE(reduced_names.count(want)) << want;
+}
+
+// Index of a kind in a list of kinds (-1 if absent).
+template <class List, class Kind>
+int index_in(const List& list, Kind k) {
+    const auto it = std::find(list.begin(), list.end(), k);
+    return it == list.end() ? -1 : int(it - list.begin());
 }
 
 TEST(StackGridDesign, ReducedGridCovers) {
-    // Positions of a 3-interface class: I0 S0 I1 S1 I2, as type indices.
-    std::vector<std::array<int, 5>> rows;
-    for (const auto& c : grid::reduced_grid()) {
-        if (c.interfaces.size() != 3) continue;
-        rows.push_back({int(c.interfaces[0]), int(c.slabs[0]), int(c.interfaces[1]), int(c.slabs[1]),
-                        int(c.interfaces[2])});
+    // Positions of a 3-interface class: I0 S0 I1 S1 I2, as indices into
+    // kInnerIfaces, kSlabs, kInnerIfaces, kSlabs, kLastIfaces.
+    using Row = std::array<int, 5>;
+    auto row_of = [](const grid::StackClass& c) {
+        return Row{index_in(grid::kInnerIfaces, c.interfaces[0]), index_in(grid::kSlabs, c.slabs[0]),
+                   index_in(grid::kInnerIfaces, c.interfaces[1]), index_in(grid::kSlabs, c.slabs[1]),
+                   index_in(grid::kLastIfaces, c.interfaces[2])};
+    };
+    const auto reduced = grid::reduced_grid();
+    std::vector<Row> classic, multiple;
+    std::set<std::string> names;
+    for (const auto& c : reduced) {
+        names.insert(c.name());
+        if (c.interfaces.size() == 3) (c.multiple() ? multiple : classic).push_back(row_of(c));
     }
-    ASSERT_EQ(rows.size(), 128u);
-    const std::array<int, 5> kinds = {4, 4, 4, 4, 8};  // enum values are the indices into the kind lists
-    // Every pair of positions, every pair of types.
+    // Every 1- and 2-interface class, with or without multiple scattering.
+    for (const auto& c : grid::full_grid())
+        if (c.interfaces.size() < 3) EXPECT_TRUE(names.count(c.name())) << c.name();
+
+    // Classic: every pair of positions takes every pair of types (of the
+    // classic kinds, the first 4 and 8 of the lists), and both adjacent
+    // (interface, slab, interface) triples every combination.
+    ASSERT_EQ(classic.size(), 128u);
+    const std::array<int, 5> kinds = {4, 4, 4, 4, 8};
+    for (const auto& r : classic)
+        for (int p = 0; p < 5; ++p) EXPECT_LT(r[std::size_t(p)], kinds[std::size_t(p)]);
     for (int p = 0; p < 5; ++p)
         for (int q = p + 1; q < 5; ++q) {
             std::set<std::pair<int, int>> seen;
-            for (const auto& r : rows) seen.insert({r[std::size_t(p)], r[std::size_t(q)]});
+            for (const auto& r : classic) seen.insert({r[std::size_t(p)], r[std::size_t(q)]});
             EXPECT_EQ(int(seen.size()), kinds[std::size_t(p)] * kinds[std::size_t(q)]) << "positions " << p << "," << q;
         }
-    // Both adjacent (interface, slab, interface) triples, every combination.
     for (int p : {0, 2}) {
         std::set<std::array<int, 3>> seen;
-        for (const auto& r : rows) seen.insert({r[std::size_t(p)], r[std::size_t(p) + 1], r[std::size_t(p) + 2]});
+        for (const auto& r : classic) seen.insert({r[std::size_t(p)], r[std::size_t(p) + 1], r[std::size_t(p) + 2]});
         EXPECT_EQ(int(seen.size()), 4 * 4 * kinds[std::size_t(p) + 2]) << "triple at " << p;
     }
+
+    // Multiple scattering: each multiple-scattering kind at each position it
+    // can take meets every type at every other position; an interior one
+    // meets every pair of slab types.
+    ASSERT_EQ(multiple.size(), 36u);
+    const std::array<int, 5> all = {5, 4, 5, 4, 10};
+    const int multi_inner = index_in(grid::kInnerIfaces, grid::Iface::Multiple);
+    const std::vector<std::pair<int, int>> pins = {
+        {0, multi_inner},
+        {2, multi_inner},
+        {4, index_in(grid::kLastIfaces, grid::Iface::Multiple)},
+        {4, index_in(grid::kLastIfaces, grid::Iface::MultipleConductor)}};
+    for (const auto& [p, kind] : pins) {
+        for (int q = 0; q < 5; ++q) {
+            if (q == p) continue;
+            std::set<int> seen;
+            for (const auto& r : multiple)
+                if (r[std::size_t(p)] == kind) seen.insert(r[std::size_t(q)]);
+            EXPECT_EQ(int(seen.size()), all[std::size_t(q)]) << "kind " << kind << " at " << p << ", position " << q;
+        }
+    }
+    std::set<std::pair<int, int>> slabs_around;
+    for (const auto& r : multiple)
+        if (r[2] == multi_inner) slabs_around.insert({r[1], r[3]});
+    EXPECT_EQ(slabs_around.size(), 16u);
 }
 
 }  // namespace

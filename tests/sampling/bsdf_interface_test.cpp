@@ -42,7 +42,8 @@ BSDFFlags expected_flags(const grid::StackClass& c) {
         reflects = reflects || i != Iface::Matched;
         if (!delta) all_delta = false;
         if (i == Iface::Diffuse) e |= BSDFFlags::Diffuse;
-        if (i == Iface::Rough || i == Iface::Glossy || i == Iface::RoughConductor) e |= BSDFFlags::Glossy;
+        if (i == Iface::Rough || i == Iface::Glossy || i == Iface::RoughConductor || grid::multiple_scattering(i))
+            e |= BSDFFlags::Glossy;
     }
     for (grid::Slab s : c.slabs)
         if (s == grid::Slab::Scattering || s == grid::Slab::Chromatic) {
