@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <variant>
 
 #include <tbb/parallel_for.h>
 
@@ -26,11 +27,25 @@ constexpr int kFirstGrid = 24;
 // again on a kFirstRefine^2 grid of their own.
 constexpr int kFirstRefine = 4;
 
-// wo at |cos| = mu in the xz-plane, on the given side.
-Vec3 row_direction(double mu, bool top) {
+// wo at |cos| = mu and azimuth phi (the xz-plane by default), on the given side.
+Vec3 row_direction(double mu, bool top, double phi = 0) {
     const double s = std::sqrt(std::max(0.0, 1 - mu * mu));
-    return {s, 0, top ? mu : -mu};
+    return {s * std::cos(phi), s * std::sin(phi), top ? mu : -mu};
 }
+
+// An anisotropic entry's chance of leaving at once depends on the azimuth of
+// wo, not only on |cos wo|: its first-exit table gets columns over azimuth.
+// The normal distribution is symmetric under x -> -x and y -> -y, so the
+// azimuth folds into [0, pi/2]; columns sit evenly there, both ends included.
+constexpr int kFirstAzimuths = 7;
+bool anisotropic(const Interface& entry) {
+    const MicrofacetDistribution* d = nullptr;
+    if (const auto* i = std::get_if<DielectricInterface>(&entry.variant())) d = &i->distribution();
+    if (const auto* i = std::get_if<ConductorInterface>(&entry.variant())) d = &i->distribution();
+    return d && !entry.delta() && d->alpha_x() != d->alpha_y();
+}
+// The azimuth of w folded into [0, pi/2] (0 when w is vertical).
+double folded_azimuth(const Vec3& w) { return std::atan2(std::abs(w.y), std::abs(w.x)); }
 
 bool leaves_at_first_vertex(int num_interfaces, const Vec3& wo, const Vec3& wi) {
     return num_interfaces == 1 || wo.z * wi.z > 0;
@@ -90,11 +105,15 @@ void PdfModel::fit_side(const Stack& stack, Side& side, bool top) {
     // as for any interface, and a cosine lobe whose leaving share is known.
     const Interface single = entry.single_scattering();
     const double diffuse = entry.diffuse_share();
-    side.p_first.assign(kFirstRows, 0.0);
-    tbb::parallel_for(0, kFirstRows, [&](int r) {
-        const Vec3 wo = row_direction(first_row_mu(r), top);
+    const int azimuths = anisotropic(entry) ? kFirstAzimuths : 1;
+    side.p_first.assign(std::size_t(azimuths), std::vector<double>(kFirstRows, 0.0));
+    tbb::parallel_for(0, kFirstRows * azimuths, [&](int cell) {
+        const int r = cell % kFirstRows, column = cell / kFirstRows;
+        const double phi = azimuths > 1 ? 0.5 * kPi * column / (azimuths - 1) : 0.0;
+        double& p_first = side.p_first[std::size_t(column)][std::size_t(r)];
+        const Vec3 wo = row_direction(first_row_mu(r), top, phi);
         if (entry.delta()) {  // a delta lobe's choice needs no direction numbers
-            side.p_first[std::size_t(r)] = leave_probability(entry, wo, 0.5, 0.5, n == 1).p;
+            p_first = leave_probability(entry, wo, 0.5, 0.5, n == 1).p;
             return;
         }
         const double diffuse_leaving = n == 1 ? 1.0 : entry.diffuse_reflection_share(wo);
@@ -120,7 +139,7 @@ void PdfModel::fit_side(const Stack& stack, Side& side, bool top) {
                         fine += leave_probability(single, wo, (a + (i + 0.5) / F) / G, (b + (j + 0.5) / F) / G, n == 1).p;
                 sum += fine / (F * F);
             }
-        side.p_first[std::size_t(r)] = (1.0 - diffuse) * sum / double(G * G) + diffuse * diffuse_leaving;
+        p_first = (1.0 - diffuse) * sum / double(G * G) + diffuse * diffuse_leaving;
     });
 
     // Fit walks, one independent stream per row: deterministic for any thread count.
@@ -248,11 +267,20 @@ PdfModel::Lookup PdfModel::row_lookup(double mu) const {
     return l;
 }
 
-double PdfModel::first_exit_mass(const Side& side, double mu) const {
-    const double x = std::clamp(std::sqrt(mu) * (kFirstRows - 1), 0.0, double(kFirstRows - 1));
+double PdfModel::first_exit_mass(const Side& side, const Vec3& wo) const {
+    const double x = std::clamp(std::sqrt(std::abs(wo.z)) * (kFirstRows - 1), 0.0, double(kFirstRows - 1));
     const int a = std::min(int(x), kFirstRows - 2);
     const double t = x - a;
-    return (1 - t) * side.p_first[std::size_t(a)] + t * side.p_first[std::size_t(a + 1)];
+    auto column = [&](std::size_t c) {
+        const std::vector<double>& p = side.p_first[c];
+        return (1 - t) * p[std::size_t(a)] + t * p[std::size_t(a + 1)];
+    };
+    const int columns = int(side.p_first.size());
+    if (columns == 1) return column(0);
+    const double y = std::clamp(folded_azimuth(wo) / (0.5 * kPi) * (columns - 1), 0.0, double(columns - 1));
+    const int b = std::min(int(y), columns - 2);
+    const double u = y - b;
+    return (1 - u) * column(std::size_t(b)) + u * column(std::size_t(b + 1));
 }
 
 double PdfModel::inner_density(const Side& side, const Lookup& l, const Vec3& wo, const Vec3& wi) const {
@@ -269,7 +297,7 @@ double PdfModel::success_probability(const Vec3& wo) const {
     const double mu = std::abs(wo.z);
     const Lookup l = row_lookup(mu);
     auto lerp = [&](const std::vector<double>& v) { return (1 - l.t) * v[std::size_t(l.row0)] + l.t * v[std::size_t(l.row1)]; };
-    return first_exit_mass(side, mu) + lerp(side.p_inner) + lerp(side.p_inner_delta);
+    return first_exit_mass(side, wo) + lerp(side.p_inner) + lerp(side.p_inner_delta);
 }
 
 PdfModel::Albedo PdfModel::albedo(const Vec3& wo) const {
@@ -299,7 +327,7 @@ double PdfModel::delta_probability(const Vec3& wo) const {
     const double mu = std::abs(wo.z);
     const Lookup l = row_lookup(mu);
     const double inner_delta = (1 - l.t) * side.p_inner_delta[std::size_t(l.row0)] + l.t * side.p_inner_delta[std::size_t(l.row1)];
-    const double first_delta = side.entry->delta() ? first_exit_mass(side, mu) : 0.0;
+    const double first_delta = side.entry->delta() ? first_exit_mass(side, wo) : 0.0;
     return std::clamp((first_delta + inner_delta) / S, 0.0, 1.0);
 }
 

@@ -6,7 +6,9 @@
 // first vertex:
 //  * the walk leaves at its first vertex (reflection off the entry interface,
 //    or either lobe of a single-interface stack): that part is the interface's
-//    own sampling density, evaluated exactly;
+//    own sampling density, evaluated exactly; its mass, the probability of
+//    leaving there, is tabulated over |cos wo| (and, for an anisotropic entry,
+//    over the azimuth of wo);
 //  * the walk enters the stack and comes back out: that part is tabulated
 //    from fit walks with a fixed seed, per row of |cos wo|, as a piecewise
 //    constant density over (radius sqrt(1 - |cos wi|), azimuth relative to
@@ -90,8 +92,10 @@ private:
         // and the inner density table [hemisphere][radial][azimuth].
         std::vector<double> p_inner, p_inner_delta;
         std::vector<std::vector<double>> table;
-        // Table over sqrt|cos wo| of the probability of leaving at the first vertex.
-        std::vector<double> p_first;
+        // Table over sqrt|cos wo| of the probability of leaving at the first
+        // vertex, one column per azimuth of wo in [0, pi/2] (one column for
+        // an isotropic entry, whose probability ignores the azimuth).
+        std::vector<std::vector<double>> p_first;
         // Per row: the fit walks' mean weight returned on wo's side and on the other.
         std::vector<Albedo> albedo;
     };
@@ -101,7 +105,7 @@ private:
     };
     void fit_side(const Stack& stack, Side& side, bool top);
     Lookup row_lookup(double mu) const;
-    double first_exit_mass(const Side& side, double mu) const;
+    double first_exit_mass(const Side& side, const Vec3& wo) const;
     double inner_density(const Side& side, const Lookup& l, const Vec3& wo, const Vec3& wi) const;
     int bin_of(const Vec3& wo, const Vec3& wi) const;  // -1 when outside the allowed hemispheres
     double bin_solid_angle(int radial, int azimuth) const;

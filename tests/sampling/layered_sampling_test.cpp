@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -52,8 +53,6 @@ const std::vector<std::string>& multiple_materials() {
             {"type": "dielectric", "roughness": 1.0, "microsurface": "multiple"},
             {"type": "medium", "ior": 1.5, "thickness": 0.5, "sigma_t": 0},
             {"type": "conductor", "eta": [0.2, 0.92, 1.1], "k": [3.9, 2.45, 2.14], "roughness": 0.5, "microsurface": "multiple"}]})",
-        // Its entries are isotropic: PdfModel tabulates the first-exit mass at one
-        // azimuth of wo, which an anisotropic entry makes azimuth-dependent.
         R"({"name": "ms-frosted-sheet", "layers": [
             {"type": "dielectric", "roughness": 0.4, "distribution": "beckmann", "microsurface": "multiple"},
             {"type": "medium", "ior": 1.4, "thickness": 0.5, "sigma_t": 1, "albedo": 0.9, "g": 0.5},
@@ -336,6 +335,30 @@ TEST(PdfNormalisation, MultipleScatteringWithinOnePercent) {
             if (theta > 90 && !bsdf.stack().transmissive()) continue;
             EXPECT_NEAR(pdf_total(bsdf, direction_from_degrees(theta, 25)), 1.0, 0.01)
                 << bsdf.stack().name() << " theta_o = " << theta;
+        }
+    }
+}
+
+// An anisotropic entry leaves at once with a probability that depends on the
+// azimuth of wo as well as on |cos wo|: at grazing incidence across the
+// smooth axis a coat of roughness (0.4, 0.1) integrated to 1.34 when the
+// model tabulated that probability in the xz-plane only.
+TEST(PdfNormalisation, AnisotropicEntriesAtEveryAzimuth) {
+    const std::vector<std::string> materials = {
+        R"({"name": "aniso-coat", "layers": [{"type": "dielectric", "roughness": [0.4, 0.1]},
+            {"type": "medium", "ior": 1.5, "thickness": 0.3, "sigma_t": 0}, {"type": "diffuse", "reflectance": 0.8}]})",
+        R"({"name": "ms-aniso-sheet", "layers": [
+            {"type": "dielectric", "roughness": [0.4, 0.2], "distribution": "beckmann", "microsurface": "multiple"},
+            {"type": "medium", "ior": 1.4, "thickness": 0.5, "sigma_t": 1, "albedo": 0.9, "g": 0.5},
+            {"type": "dielectric", "roughness": [0.1, 0.3]}]})",
+        R"({"name": "aniso-metal", "layers": [{"type": "conductor", "reflectance": 0.9, "roughness": [0.1, 0.4]}]})",
+    };
+    for (const std::string& json : materials) {
+        const LayeredBSDF bsdf(stack_from_json(json), quick_options());
+        for (const auto& [theta, phi] : std::vector<std::pair<double, double>>{{85, 30}, {85, 90}, {60, 90}, {140, 90}}) {
+            if (theta > 90 && !bsdf.stack().transmissive()) continue;
+            EXPECT_NEAR(pdf_total(bsdf, direction_from_degrees(theta, phi)), 1.0, 0.01)
+                << bsdf.stack().name() << " theta_o = " << theta << " phi_o = " << phi;
         }
     }
 }
