@@ -37,6 +37,8 @@ constexpr std::uint64_t kBdptPilotSamples = 1 << 10;
 // millions of connections per sample, and the pilot must never stall a run.
 constexpr double kPilotWorkBudget = 5e6;
 constexpr std::uint64_t kProbeSamples = 64;
+// How many times longer a disagreeing pair's pilots run again (choose_method).
+constexpr std::uint64_t kConfirmFactor = 32;
 
 // Mean over the non-black channels of var / mean^2 for one sample.
 double relative_variance(const Estimate& e) {
@@ -135,7 +137,20 @@ MethodChoice choose_method(const Stack& stack, double min_gain) {
         choice.diag += u.diag;
         choice.diag += b.diag;
         if (u.mean.is_black() && b.mean.is_black()) continue;
-        const PilotComparison cmp = compare_pilots(u, b);
+        PilotComparison cmp = compare_pilots(u, b);
+        if (cmp.disagree) {
+            // A disagreement is measured again, with kConfirmFactor times the
+            // samples from fresh seeds, before it counts or decides: a
+            // heavy-tailed estimate (the estimated f of a multiple-scattering
+            // microsurface, docs/microsurface.md) can leave a short pilot's
+            // mean 5 sigma off by chance, while an estimator that misses paths
+            // stays short however long it runs.
+            const Estimate u2 = pilot(stack, wi, wo, Method::Uni, kConfirmFactor * kUniPilotSamples, seed ^ 0xc0f1);
+            const Estimate b2 = pilot(stack, wi, wo, Method::Bdpt, kConfirmFactor * kBdptPilotSamples, seed ^ 0xc0f1);
+            choice.diag += u2.diag;
+            choice.diag += b2.diag;
+            cmp = compare_pilots(u2, b2);
+        }
         if (cmp.disagree) ++choice.diag.disagreements;
         log_sum += cmp.log_gain;
         ++choice.pairs;
