@@ -39,15 +39,6 @@ std::optional<Vec3> half_vector(const Vec3& wo, const Vec3& wi, double etap) {
 // w, D_visible(w, m) / (4 |w.m|) = G1(w) D(m) / (4 |w.z|), from D(m) and Lambda(w).
 double reflection_pdf(double D, double lambda_w, double w_z) { return D / ((1.0 + lambda_w) * 4.0 * std::abs(w_z)); }
 
-// Height-correlated shadowing-masking of a refraction: the probability that
-// light entering from wo escapes below along wi from the height where it
-// met the surface, B(1 + Lambda_o, 1 + Lambda_i) (docs/microsurface.md).
-double transmission_g2(double lambda_o, double lambda_i) {
-    if (!std::isfinite(lambda_o) || !std::isfinite(lambda_i)) return 0.0;
-    const double a = 1.0 + lambda_o, b = 1.0 + lambda_i;
-    return std::exp(std::lgamma(a) + std::lgamma(b) - std::lgamma(a + b));
-}
-
 // The microsurface walk from the caller's generator, or without one from a
 // stream seeded by the arguments, so that the sample is a function of them.
 microsurface::WalkSample walk_sample(const MicrofacetDistribution& d, const microsurface::Facets& f, const Vec3& wo,
@@ -147,7 +138,7 @@ InterfaceEval DielectricInterface::evaluate(const Vec3& wo, const Vec3& wi, Tran
     // it met the surface at), where the single model, like Walter et al. and
     // pbrt-v4, uses the reflection's 1 / (1 + Lambda_o + Lambda_i).
     if (!same_side(wo, wi) && !e.f.is_black())
-        e.f *= transmission_g2(distrib_.Lambda(wo), distrib_.Lambda(wi)) / distrib_.G(wo, wi);
+        e.f *= microsurface::transmission_shadowing(distrib_.Lambda(wo), distrib_.Lambda(wi)) / distrib_.G(wo, wi);
     e.pdf_fwd = mis_pdf(wo, wi, e.pdf_fwd, lobes);
     e.pdf_rev = mis_pdf(wi, wo, e.pdf_rev, rev_lobes);
     // Bounces 2 and up, estimated by one walk (importance transport).

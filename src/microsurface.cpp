@@ -7,6 +7,27 @@
 
 namespace strata::microsurface {
 
+double log_gamma(double x) {
+    // Gamma(x) = Gamma(x + n) / (x (x + 1) ... (x + n - 1)), then Stirling's
+    // series at x + n >= 12, where its first omitted term is below 3e-15.
+    double shift = 1;
+    while (x < 12) {
+        shift *= x;
+        x += 1;
+    }
+    const double z = 1 / x, z2 = z * z;
+    const double series =
+        z * (1.0 / 12 - z2 * (1.0 / 360 - z2 * (1.0 / 1260 - z2 * (1.0 / 1680 - z2 * (1.0 / 1188)))));
+    constexpr double kHalfLog2Pi = 0.91893853320467274178;
+    return (x - 0.5) * std::log(x) - x + kHalfLog2Pi + series - std::log(shift);
+}
+
+double transmission_shadowing(double lambda_o, double lambda_i) {
+    if (!std::isfinite(lambda_o) || !std::isfinite(lambda_i)) return 0.0;
+    const double a = 1.0 + lambda_o, b = 1.0 + lambda_i;
+    return std::exp(log_gamma(a) + log_gamma(b) - log_gamma(a + b));
+}
+
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double sqr(double x) { return x * x; }

@@ -35,6 +35,17 @@ enum class Microsurface : std::uint8_t { Single, Multiple };
 
 namespace microsurface {
 
+/// The height-correlated shadowing-masking of a refraction, the share of
+/// light met at a random height that escapes below along the other
+/// direction: B(1 + Lambda_o, 1 + Lambda_i), from a log-gamma of our own
+/// (std::lgamma writes the global signgam, a data race between threads).
+/// 0 when either Lambda is infinite (a grazing direction).
+double transmission_shadowing(double lambda_o, double lambda_i);
+
+/// ln Gamma(x) for x > 0, thread-safe (Stirling's series after shifting x
+/// to 12 or more; relative error below 1e-15).
+double log_gamma(double x);
+
 /// The walk's safety bound on bounces: far beyond any walk that happens
 /// (at alpha 1 from grazing incidence the mean is ~3 and the tail geometric);
 /// a walk that reaches it is lost (counted as absorbed).

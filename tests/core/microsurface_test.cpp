@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -417,6 +418,36 @@ TEST(MicrosurfaceOrder1, IntegratedFirstOrderTransmittance) {
             }
         }
     }
+}
+
+TEST(MicrosurfaceShadowing, LogGammaMatchesTheStandardLibrary) {
+    // Our thread-safe log-gamma (std::lgamma races on signgam) against
+    // std::lgamma, called here from one thread, and exact factorials.
+    for (double x = 0.05; x < 400; x *= 1.07)
+        EXPECT_NEAR(microsurface::log_gamma(x), std::lgamma(x), 2e-14 * std::max(1.0, std::abs(std::lgamma(x)))) << x;
+    double log_factorial = 0;
+    for (int n = 1; n <= 30; ++n) {
+        EXPECT_NEAR(microsurface::log_gamma(n), log_factorial, 1e-14 * std::max(1.0, log_factorial)) << n;
+        log_factorial += std::log(double(n));
+    }
+}
+
+TEST(MicrosurfaceShadowing, TransmissionShadowingIsTheBetaFunction) {
+    // B(1 + a, 1 + b): closed forms at integers and std::beta elsewhere.
+    EXPECT_NEAR(microsurface::transmission_shadowing(0, 0), 1.0, 1e-14);
+    EXPECT_NEAR(microsurface::transmission_shadowing(1, 1), 1.0 / 6, 1e-14);
+    EXPECT_NEAR(microsurface::transmission_shadowing(2, 1), 1.0 / 12, 1e-14);
+    for (const double a : {0.0, 0.01, 0.3, 1.7, 12.0, 250.0, 1e4})
+        for (const double b : {0.0, 0.2, 3.0, 40.0}) {
+            const double expect = std::beta(1 + a, 1 + b);
+            // Both sides difference log-gammas: round-off grows with their size.
+            const double logs = std::lgamma(1 + a) + std::lgamma(1 + b) + std::lgamma(2 + a + b);
+            EXPECT_NEAR(microsurface::transmission_shadowing(a, b), expect, (1e-14 + 1e-15 * logs) * expect)
+                << a << " " << b;
+            EXPECT_EQ(microsurface::transmission_shadowing(a, b), microsurface::transmission_shadowing(b, a));
+        }
+    EXPECT_NEAR(microsurface::transmission_shadowing(1e6, 0), 1.0 / (1 + 1e6), 1e-8 / (1 + 1e6));
+    EXPECT_EQ(microsurface::transmission_shadowing(std::numeric_limits<double>::infinity(), 0.5), 0.0);
 }
 
 TEST(MicrosurfaceReference, BetaFunctionMatchesItsIntegral) {
