@@ -13,6 +13,7 @@
 #include <string>
 
 #include "bench_efficiency.h"
+#include "bench_stacks.h"
 #include "strata/estimators.h"
 #include "strata/material_io.h"
 
@@ -45,13 +46,6 @@ StackDesc long_path_slab() {
     return d;
 }
 
-// Thick bright slab (optical depth 4, albedo 0.95) under a rough coat over a diffuse base.
-StackDesc thick_bright() {
-    StackDesc d = long_path_slab();
-    d.interfaces[1].reflectance = Spectrum(0.6);
-    d.slabs = {medium(1.5, 4.0, 1.0, 0.95, 0.0)};
-    return d;
-}
 // A copper-like conductor of roughness alpha (0: smooth) under a coat of
 // roughness coat_alpha (0: smooth), across one slab.
 StackDesc coated_metal(double coat_alpha, const Slab& slab, double alpha, Spectrum eta, Spectrum k) {
@@ -73,13 +67,6 @@ StackDesc coated_conductor() {
 StackDesc glossy_base() {
     return coated_metal(0.0, medium(1.5, 1.0, 0.0, 1.0, 0.0), 0.02, Spectrum({0.2, 0.9, 1.1}),
                         Spectrum({3.9, 2.4, 2.2}));
-}
-// The reference coated conductor ("M3", pbrt-v4's coatedconductor
-// shape): a GGX alpha 0.2 coat of IOR 1.5, an absorbing-only slab of optical
-// depth 0.1 (albedo 0), a GGX alpha 0.2 copper-like conductor.
-StackDesc coated_conductor_m3() {
-    return coated_metal(0.2, medium(1.5, 0.1, 1.0, 0.0, 0.0), 0.2, Spectrum({0.2, 0.92, 1.1}),
-                        Spectrum({3.9, 2.45, 2.14}));
 }
 // Thin transmissive sheet.
 StackDesc thin_sheet() {
@@ -109,9 +96,9 @@ BENCHMARK_CAPTURE(BM_Weights, bdpt_naive, Method::BdptNaive)->Arg(4)->Arg(16)->A
 using strata_bench::efficiency;  // bench_efficiency.h
 
 const Vec3 kWi = direction_from_degrees(30, 0), kWo = direction_from_degrees(45, 180);
-void BM_Eff_ThickBright(benchmark::State& s, Method m) { efficiency(s, thick_bright(), m, kWi, kWo); }
+void BM_Eff_ThickBright(benchmark::State& s, Method m) { efficiency(s, strata_bench::m4_thick_bright(), m, kWi, kWo); }
 void BM_Eff_CoatedConductor(benchmark::State& s, Method m) { efficiency(s, coated_conductor(), m, kWi, kWo); }
-void BM_Eff_CoatedConductorM3(benchmark::State& s, Method m) { efficiency(s, coated_conductor_m3(), m, kWi, kWo); }
+void BM_Eff_CoatedConductorM3(benchmark::State& s, Method m) { efficiency(s, strata_bench::m3_coated_conductor(), m, kWi, kWo); }
 void BM_Eff_ThinSheet(benchmark::State& s, Method m) {
     efficiency(s, thin_sheet(), m, kWi, direction_from_degrees(150, 30));
 }

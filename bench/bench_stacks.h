@@ -28,4 +28,49 @@ inline strata::StackDesc m1_coated_diffuse(strata::Microsurface coat = strata::M
     return d;
 }
 
+/// M2, smooth plastic: a smooth coat (IOR 1.5) over a clear slab and a
+/// coloured diffuse base (0.7, 0.2, 0.1).
+inline strata::StackDesc m2_smooth_plastic() {
+    using namespace strata;
+    StackDesc d = m1_coated_diffuse();
+    d.interfaces[0].alpha_x = d.interfaces[0].alpha_y = 0;
+    d.interfaces[1].reflectance = Spectrum({0.7, 0.2, 0.1});
+    d.slabs[0].thickness = 0.1;
+    d.slabs[0].sigma_t = Spectrum(0.0);
+    d.slabs[0].albedo = Spectrum(1.0);
+    d.slabs[0].phase = HenyeyGreenstein(0.0);
+    return d;
+}
+
+/// M3, coated conductor (pbrt-v4's coatedconductor shape): a GGX alpha 0.2
+/// coat of IOR 1.5, an absorbing-only slab of optical depth 0.1, a GGX alpha
+/// 0.2 copper-like conductor (eta 0.2, 0.92, 1.1; k 3.9, 2.45, 2.14).
+inline strata::StackDesc m3_coated_conductor() {
+    using namespace strata;
+    StackDesc d = m1_coated_diffuse();
+    d.interfaces[0].alpha_x = d.interfaces[0].alpha_y = 0.2;
+    InterfaceDesc metal;
+    metal.kind = InterfaceDesc::Kind::Conductor;
+    metal.alpha_x = metal.alpha_y = 0.2;
+    metal.eta = Spectrum({0.2, 0.92, 1.1});
+    metal.k = Spectrum({3.9, 2.45, 2.14});
+    d.interfaces[1] = metal;
+    d.slabs[0].thickness = 0.1;
+    d.slabs[0].sigma_t = Spectrum(1.0);
+    d.slabs[0].albedo = Spectrum(0.0);
+    d.slabs[0].phase = HenyeyGreenstein(0.0);
+    return d;
+}
+
+/// M4, thick bright coat: M1 with a slab of optical depth 4 and albedo 0.95
+/// (isotropic) under the alpha 0.3 coat, over the diffuse 0.6.
+inline strata::StackDesc m4_thick_bright() {
+    using namespace strata;
+    StackDesc d = m1_coated_diffuse();
+    d.slabs[0].thickness = 4.0;
+    d.slabs[0].albedo = Spectrum(0.95);
+    d.slabs[0].phase = HenyeyGreenstein(0.0);
+    return d;
+}
+
 }  // namespace strata_bench
