@@ -28,6 +28,14 @@ inline strata::StackDesc m1_coated_diffuse(strata::Microsurface coat = strata::M
     return d;
 }
 
+/// A slab's medium: thickness, extinction, single-scattering albedo and HG g.
+inline void set_medium(strata::Slab& s, double thickness, strata::Spectrum sigma_t, strata::Spectrum albedo, double g) {
+    s.thickness = thickness;
+    s.sigma_t = sigma_t;
+    s.albedo = albedo;
+    s.phase = strata::HenyeyGreenstein(g);
+}
+
 /// M2, smooth plastic: a smooth coat (IOR 1.5) over a clear slab and a
 /// coloured diffuse base (0.7, 0.2, 0.1).
 inline strata::StackDesc m2_smooth_plastic() {
@@ -35,10 +43,7 @@ inline strata::StackDesc m2_smooth_plastic() {
     StackDesc d = m1_coated_diffuse();
     d.interfaces[0].alpha_x = d.interfaces[0].alpha_y = 0;
     d.interfaces[1].reflectance = Spectrum({0.7, 0.2, 0.1});
-    d.slabs[0].thickness = 0.1;
-    d.slabs[0].sigma_t = Spectrum(0.0);
-    d.slabs[0].albedo = Spectrum(1.0);
-    d.slabs[0].phase = HenyeyGreenstein(0.0);
+    set_medium(d.slabs[0], 0.1, Spectrum(0.0), Spectrum(1.0), 0.0);
     return d;
 }
 
@@ -55,10 +60,7 @@ inline strata::StackDesc m3_coated_conductor() {
     metal.eta = Spectrum({0.2, 0.92, 1.1});
     metal.k = Spectrum({3.9, 2.45, 2.14});
     d.interfaces[1] = metal;
-    d.slabs[0].thickness = 0.1;
-    d.slabs[0].sigma_t = Spectrum(1.0);
-    d.slabs[0].albedo = Spectrum(0.0);
-    d.slabs[0].phase = HenyeyGreenstein(0.0);
+    set_medium(d.slabs[0], 0.1, Spectrum(1.0), Spectrum(0.0), 0.0);
     return d;
 }
 
@@ -67,9 +69,7 @@ inline strata::StackDesc m3_coated_conductor() {
 inline strata::StackDesc m4_thick_bright() {
     using namespace strata;
     StackDesc d = m1_coated_diffuse();
-    d.slabs[0].thickness = 4.0;
-    d.slabs[0].albedo = Spectrum(0.95);
-    d.slabs[0].phase = HenyeyGreenstein(0.0);
+    set_medium(d.slabs[0], 4.0, Spectrum(1.0), Spectrum(0.95), 0.0);
     return d;
 }
 
