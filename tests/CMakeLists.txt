@@ -24,6 +24,12 @@ foreach(file ${STRATA_TEST_FILES})
   get_filename_component(name ${file} NAME_WE)
   add_executable(${name} ${file})
   target_link_libraries(${name} PRIVATE strata_core strata_test_support ${STRATA_SUPPORT_LIB} GTest::gtest GTest::gtest_main)
+  # A test file's own code needs no -O3: the heavy work is the library's,
+  # built at the build type's level. In a Release build -O1 cut the test
+  # files' compile time from 753 to 523 s, and ctest's from 1079 to 997 s
+  # (noise: the loops it runs are the library's), every test passing either
+  # way (2-core VM, 2026-12-21).
+  target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O1>)
   # Tests that run the CLI need it built first; the others do not wait for
   # it (the TSan stage builds one test, not the tool and the renderer).
   file(READ ${file} test_source)
