@@ -43,7 +43,8 @@ namespace microsurface {
 double transmission_shadowing(double lambda_o, double lambda_i);
 
 /// ln Gamma(x) for x > 0, thread-safe (Stirling's series after shifting x
-/// to 12 or more; relative error below 1e-15).
+/// to 12 or more; within 2e-14 of libm's lgamma, relative where |ln Gamma|
+/// exceeds 1, as tests/core/microsurface_test.cpp checks).
 double log_gamma(double x);
 
 /// The walk's safety bound on bounces: far beyond any walk that happens
