@@ -3,12 +3,16 @@
 // (bench_microsurface.cpp): counters "rel_var" (relative variance of one
 // sample: mean over channels of var / mean^2), "us_per_sample" (CPU time of
 // this thread per sample), "efficiency" = 1 / (rel_var x seconds per sample)
-// and "mean" (the estimate, averaged over channels).
+// and "mean" (the estimate, averaged over channels). efficiency_rqmc: the
+// same counters for estimate_eval with RQMC (docs/rqmc.md), from the
+// replicates' standard error.
 #pragma once
 
 #include <benchmark/benchmark.h>
 
 #include <ctime>
+
+#include <tbb/task_arena.h>
 
 #include "strata/estimators.h"
 
@@ -37,6 +41,43 @@ inline void efficiency(benchmark::State& state, const strata::StackDesc& desc, s
     state.counters["rel_var"] = rel;
     state.counters["us_per_sample"] = 1e6 * secs / n;
     state.counters["efficiency"] = 1.0 / (rel * secs / n);
+    state.counters["mean"] = mean.average();
+}
+
+/// The counters of efficiency() for estimate_eval's randomised QMC: each
+/// iteration is one estimate of `samples` samples (replicates of 1024
+/// points) on one thread, from a fresh seed; rel_var is the effective
+/// per-sample relative variance, samples x stderr^2 / mean^2, pooled over
+/// the iterations.
+inline void efficiency_rqmc(benchmark::State& state, const strata::StackDesc& desc, strata::Method m,
+                            const strata::Vec3& wi, const strata::Vec3& wo, std::uint64_t samples) {
+    using strata::Spectrum;
+    const strata::Stack stack(desc);
+    strata::RunOptions opt;
+    opt.samples = samples;
+    opt.method = m;
+    tbb::task_arena one_thread(1);
+    double n = 0;
+    Spectrum mean(0.0), var(0.0);
+    const std::clock_t t0 = std::clock();
+    for (auto _ : state) {
+        opt.seed = 101 + std::uint64_t(n);
+        strata::Estimate e;
+        one_thread.execute([&] { e = strata::estimate_eval(stack, wi, wo, opt); });
+        n += 1;
+        mean += e.mean;
+        var += e.stderr_ * e.stderr_ * double(e.samples);
+    }
+    const double secs = double(std::clock() - t0) / CLOCKS_PER_SEC;
+    mean /= n;
+    var /= n;
+    double rel = 0;
+    for (std::size_t c = 0; c < Spectrum::size(); ++c) rel += var[c] / (mean[c] * mean[c]);
+    rel /= double(Spectrum::size());
+    const double per_sample = secs / (n * double(samples));
+    state.counters["rel_var"] = rel;
+    state.counters["us_per_sample"] = 1e6 * per_sample;
+    state.counters["efficiency"] = 1.0 / (rel * per_sample);
     state.counters["mean"] = mean.average();
 }
 

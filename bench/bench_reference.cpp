@@ -2,7 +2,9 @@
 // M1 coated diffuse, M2 smooth plastic, M3 coated conductor, M4 thick bright
 // coat) at wi = (30 deg, 0), wo = (45 deg, 180), each with uni, bdpt and the
 // default method (`auto`: choose_method's pick for the stack, made before the
-// timed loop). Counters from bench_efficiency.h (rel_var, us_per_sample,
+// timed loop), each per sample (eval_sample, i.i.d.) and, as `strata eval`
+// runs them, by estimate_eval's RQMC (the `-rqmc` cases, docs/rqmc.md; the
+// variance is the replicates'). `auto-rqmc` is the default eval. Counters from bench_efficiency.h (rel_var, us_per_sample,
 // efficiency, mean) and "x_pbrt": the efficiency over pbrt-v4's LayeredBxDF
 // on the same material and directions, from the figures quoted in issue 14
 // (another machine and run, so a ratio to remeasure, not a side-by-side
@@ -22,16 +24,19 @@ struct PbrtFigures {
     double ns, rel_var;
 };
 
-enum class Pick { Uni, Bdpt, Auto };
+enum class Pick { Uni, Bdpt, Auto, UniRqmc, BdptRqmc, AutoRqmc };
 
 void reference(benchmark::State& state, const StackDesc& desc, PbrtFigures pbrt, Pick pick) {
-    Method m = pick == Pick::Uni ? Method::Uni : Method::Bdpt;
-    if (pick == Pick::Auto) {
+    const bool rqmc = pick == Pick::UniRqmc || pick == Pick::BdptRqmc || pick == Pick::AutoRqmc;
+    Method m = pick == Pick::Uni || pick == Pick::UniRqmc ? Method::Uni : Method::Bdpt;
+    if (pick == Pick::Auto || pick == Pick::AutoRqmc) {
         const MethodChoice c = choose_method(Stack(desc));
         m = c.method;
         state.counters["auto_bdpt"] = m == Method::Bdpt ? 1 : 0;
     }
-    strata_bench::efficiency(state, desc, m, direction_from_degrees(30, 0), direction_from_degrees(45, 180));
+    const Vec3 wi = direction_from_degrees(30, 0), wo = direction_from_degrees(45, 180);
+    if (rqmc) strata_bench::efficiency_rqmc(state, desc, m, wi, wo, 1 << 16);
+    else strata_bench::efficiency(state, desc, m, wi, wo);
     const double pbrt_efficiency = 1.0 / (pbrt.rel_var * pbrt.ns * 1e-9);
     state.counters["x_pbrt"] = state.counters["efficiency"].value / pbrt_efficiency;
 }
@@ -45,14 +50,18 @@ void BM_Reference_M4(benchmark::State& s, Pick p) { reference(s, strata_bench::m
 
 // Fixed iteration counts: the relative variance needs many samples (M4's
 // heavy tail most), and each run is then one timed loop of known length.
-#define STRATA_REFERENCE(M, N_UNI, N_BDPT)                                     \
-    BENCHMARK_CAPTURE(BM_Reference_##M, uni, Pick::Uni)->Iterations(N_UNI);   \
-    BENCHMARK_CAPTURE(BM_Reference_##M, bdpt, Pick::Bdpt)->Iterations(N_BDPT); \
-    BENCHMARK_CAPTURE(BM_Reference_##M, auto, Pick::Auto)->Iterations(N_UNI)
-STRATA_REFERENCE(M1, 400000, 100000);
-STRATA_REFERENCE(M2, 400000, 100000);
-STRATA_REFERENCE(M3, 400000, 100000);
-STRATA_REFERENCE(M4, 400000, 40000);
+// The RQMC cases count estimates of 2^16 samples: 6 (uni) or 2 (bdpt).
+#define STRATA_REFERENCE(M, N_UNI, N_BDPT, E_BDPT)                                        \
+    BENCHMARK_CAPTURE(BM_Reference_##M, uni, Pick::Uni)->Iterations(N_UNI);              \
+    BENCHMARK_CAPTURE(BM_Reference_##M, uni-rqmc, Pick::UniRqmc)->Iterations(6);         \
+    BENCHMARK_CAPTURE(BM_Reference_##M, bdpt, Pick::Bdpt)->Iterations(N_BDPT);            \
+    BENCHMARK_CAPTURE(BM_Reference_##M, bdpt-rqmc, Pick::BdptRqmc)->Iterations(E_BDPT);  \
+    BENCHMARK_CAPTURE(BM_Reference_##M, auto, Pick::Auto)->Iterations(N_UNI);            \
+    BENCHMARK_CAPTURE(BM_Reference_##M, auto-rqmc, Pick::AutoRqmc)->Iterations(6)
+STRATA_REFERENCE(M1, 400000, 100000, 2);
+STRATA_REFERENCE(M2, 400000, 100000, 2);
+STRATA_REFERENCE(M3, 400000, 100000, 2);
+STRATA_REFERENCE(M4, 400000, 40000, 1);
 #undef STRATA_REFERENCE
 
 }  // namespace

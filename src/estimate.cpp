@@ -9,6 +9,7 @@
 #include <tbb/parallel_for.h>
 
 #include "strata/estimators.h"
+#include "strata/qmc.h"
 
 namespace strata {
 
@@ -30,6 +31,16 @@ std::optional<Method> parse_method(std::string_view name) {
 namespace {
 
 constexpr std::uint64_t kChunk = 1024;
+
+// Points per RQMC replicate: a power of two (a whole net) that divides a
+// chunk, so replicates never straddle chunks, and small enough to leave at
+// least kMinReplicates of them for the standard error.
+constexpr std::uint64_t kMinReplicates = 64;
+std::uint64_t replicate_size(std::uint64_t samples) {
+    std::uint64_t size = 1;
+    while (size < kChunk && 2 * size * kMinReplicates <= samples) size *= 2;
+    return size;
+}
 
 // Running mean and sum of squared deviations (Welford), mergeable (Chan et al.).
 struct Moments {
@@ -56,7 +67,12 @@ struct Moments {
 };
 
 struct ChunkResult {
-    Moments a, b, c, d;  // eval uses a; albedo a, b (R, T) and c, d (their delta parts)
+    // eval: a over the samples, b over the replicates' means (RQMC), with
+    // `replicate` the running sum of the current one; albedo: a, b (R, T)
+    // and c, d (their delta parts).
+    Moments a, b, c, d;
+    Spectrum replicate{0.0};
+    qmc::ScrambledSequence sequence;
     Diagnostics diag;
 };
 
@@ -79,7 +95,7 @@ std::vector<ChunkResult> run_chunks(const RunOptions& opt, Body body) {
             const std::uint64_t c = first + k;
             Rng rng(opt.seed, c);
             const std::uint64_t begin = c * kChunk, end = std::min(opt.samples, begin + kChunk);
-            for (std::uint64_t i = begin; i < end; ++i) body(rng, batch[k]);
+            for (std::uint64_t i = begin; i < end; ++i) body(rng, batch[k], i);
             const std::uint64_t finished = ++done;
             if (opt.progress) {
                 std::unique_lock lock(progress_mutex, std::try_to_lock);
@@ -136,13 +152,30 @@ Estimate estimate_eval(const Stack& stack, const Vec3& wi_in, const Vec3& wo_in,
     const auto ui = unit_direction(wi_in), uo = unit_direction(wo_in);
     if (!ui || !uo) return invalid_estimate(opt);
     const Vec3 wi = *ui, wo = *uo;
-    auto results = run_chunks(opt, [&](Rng& rng, ChunkResult& r) {
-        r.a.add(eval_sample(opt.method, stack, wi, wo, rng, opt.walk, &r.diag));
+    const std::uint32_t dims = std::min(opt.qmc_dims, qmc::kMaxDims);
+    const std::uint64_t size = replicate_size(opt.samples);
+    auto results = run_chunks(opt, [&](Rng& rng, ChunkResult& r, std::uint64_t i) {
+        double u[qmc::kMaxDims];
+        if (dims > 0) {
+            if (i % size == 0) r.sequence = qmc::ScrambledSequence(mix64(opt.seed ^ mix64(i / size)), dims);
+            r.sequence.fill(std::uint32_t(i % size), u, rng);
+            rng.set_prefix(u, dims);
+        }
+        const Spectrum x = eval_sample(opt.method, stack, wi, wo, rng, opt.walk, &r.diag);
+        rng.set_prefix(nullptr, 0);  // a sample that drew fewer values must not pass the rest on
+        r.a.add(x);
+        r.replicate += x;
+        if ((i + 1) % size == 0 || i + 1 == opt.samples) {
+            r.b.add(r.replicate / double(i % size + 1));
+            r.replicate = Spectrum(0.0);
+        }
     });
-    Moments m;
-    Diagnostics diag;
-    for (const auto& r : results) { m.merge(r.a); diag += r.diag; }
-    return finish(m, diag, seconds_since(t0));
+    Estimate e = finish(results[0].a, results[0].diag, seconds_since(t0));
+    // The points of one replicate are not independent: only the spread of
+    // the replicates' means measures the error (a replicate of one point is
+    // an i.i.d. sample, and then the two agree).
+    if (dims > 0) e.stderr_ = results[0].b.standard_error();
+    return e;
 }
 
 AlbedoEstimate estimate_albedo(const Stack& stack, const Vec3& wi_in, const RunOptions& opt) {
@@ -150,7 +183,7 @@ AlbedoEstimate estimate_albedo(const Stack& stack, const Vec3& wi_in, const RunO
     const auto ui = unit_direction(wi_in);
     if (!ui) return {invalid_estimate(opt), invalid_estimate(opt), invalid_estimate(opt), invalid_estimate(opt)};
     const Vec3 wi = *ui;
-    auto results = run_chunks(opt, [&](Rng& rng, ChunkResult& r) {
+    auto results = run_chunks(opt, [&](Rng& rng, ChunkResult& r, std::uint64_t) {
         const auto s = scatter_walk(stack, wi, TransportMode::Importance, rng, opt.walk, &r.diag);
         // R is what returns to the side the light came from, whichever side that is.
         const bool back = s && s->w.z * wi.z > 0, through = s && s->w.z * wi.z < 0;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "strata/estimators.h"
+#include "strata/qmc.h"
 
 namespace strata {
 
@@ -22,16 +23,21 @@ namespace {
 // sample costs a fixed part (the direct term, the presampled exit) plus its
 // vertices, a bdpt sample its two subpaths' vertices (each with its recorded
 // reverse densities) plus the connections that contributed. The fit predicts
-// the bdpt / uni cost ratio to within ~25% on those stacks.
+// the bdpt / uni cost ratio to within ~25% on those stacks. With RQMC
+// (docs/rqmc.md) both also pay for their point, kQmcPerDim a dimension, and
+// the bdpt constants were refitted: on M1-M4 (2-core AMD EPYC VM, RQMC on)
+// the old ones overstated bdpt's cost ratio by 13-26%; these give it within
+// 10% (measured 3.2, 2.6, 2.9 and 6.3 against predicted 3.1, 2.9, 2.7, 6.4).
 constexpr double kUniFixed = 7.0;
-constexpr double kBdptPerVertex = 3.5;
-constexpr double kBdptPerConnection = 0.23;
+constexpr double kBdptPerVertex = 3.1;
+constexpr double kBdptPerConnection = 0.2;
+constexpr double kQmcPerDim = 0.07;
 // uni counts its light subpath's events as vertices and its connections to
 // them like bdpt's (the same work: an interface evaluated, a weight summed).
 constexpr double kUniPerConnection = kBdptPerConnection;
 
 constexpr std::uint64_t kUniPilotSamples = 1 << 13;
-constexpr std::uint64_t kBdptPilotSamples = 1 << 10;
+constexpr std::uint64_t kBdptPilotSamples = 1 << 12;
 // Work cap per estimator and pair, in uni-vertex units (~0.5 s): typical
 // pilots need ~30x less, but bdpt on a thick albedo-1 stack can cost
 // millions of connections per sample, and the pilot must never stall a run.
@@ -55,8 +61,10 @@ double relative_variance(const Estimate& e) {
 
 double work_per_sample(const Estimate& e, Method m) {
     const double n = double(e.samples);
-    if (m == Method::Uni) return kUniFixed + (double(e.diag.vertices) + kUniPerConnection * double(e.diag.connections)) / n;
-    return (kBdptPerVertex * double(e.diag.vertices) + kBdptPerConnection * double(e.diag.connections)) / n;
+    const double qmc = kQmcPerDim * double(std::min(RunOptions{}.qmc_dims, qmc::kMaxDims));
+    if (m == Method::Uni)
+        return qmc + kUniFixed + (double(e.diag.vertices) + kUniPerConnection * double(e.diag.connections)) / n;
+    return qmc + (kBdptPerVertex * double(e.diag.vertices) + kBdptPerConnection * double(e.diag.connections)) / n;
 }
 
 // A pilot estimate with `samples` samples, or fewer when a probe of its work

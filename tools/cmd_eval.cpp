@@ -8,6 +8,7 @@
 
 #include "batch.h"
 #include "cli_common.h"
+#include "strata/qmc.h"
 
 namespace strata::cli {
 
@@ -18,12 +19,13 @@ struct EvalArgs {
     std::int64_t batch_samples = 64;
     std::uint64_t seed = 1;
     int max_depth = 0;
+    std::uint32_t qmc_dims = kDefaultQmcDims;
     bool json = false, stdin_batch = false;
 };
 
-nlohmann::json estimate_json(const Estimate& e, Method m) {
+nlohmann::json estimate_json(const Estimate& e, const RunOptions& o) {
     return {{"value", to_json(e.mean)}, {"stderr", to_json(e.stderr_)}, {"samples", e.samples},
-            {"seconds", e.seconds}, {"method", std::string(method_name(m))}};
+            {"seconds", e.seconds}, {"method", std::string(method_name(o.method))}};
 }
 
 // --stdin: every line is one query; each gets its own seed so that answers do
@@ -33,6 +35,7 @@ void run_eval_batch(const EvalArgs& a) {
         throw UsageError("--stdin: the directions come from standard input; drop --wi and --wo");
     RunOptions opt;
     opt.samples = positive_count(a.batch_samples, "--batch-samples");
+    opt.qmc_dims = a.qmc_dims;
     const auto method = method_option(a.method);
     opt.walk.max_depth = a.max_depth;
     const auto queries = read_queries(std::cin);
@@ -48,7 +51,7 @@ void run_eval_batch(const EvalArgs& a) {
             std::lock_guard lock(diag_mutex);
             diag += e.diag;
         }
-        return estimate_json(e, opt.method).dump();
+        return estimate_json(e, o).dump();
     });
     warn_diagnostics(diag);
     fail_if_malformed(queries);
@@ -62,6 +65,7 @@ void run_eval(const EvalArgs& a) {
     RunOptions opt;
     opt.samples = positive_count(a.samples, "--samples");
     opt.seed = a.seed;
+    opt.qmc_dims = a.qmc_dims;
     const auto method = method_option(a.method);
     opt.walk.max_depth = a.max_depth;
     const Stack stack = load_stack(a.material);
@@ -73,7 +77,7 @@ void run_eval(const EvalArgs& a) {
     progress.finish();
     warn_diagnostics(e.diag);
     if (a.json) {
-        std::puts(estimate_json(e, opt.method).dump().c_str());
+        std::puts(estimate_json(e, opt).dump().c_str());
         return;
     }
     fmt::print("f       = {}\nstderr  = {}\nsamples = {}  method = {}{}  time = {:.3f} s\n", format_spectrum(e.mean),
@@ -96,6 +100,11 @@ void register_eval(CLI::App& app) {
     cmd->add_option("--method", args->method, "Estimator: auto (the more efficient of uni and bdpt for this material, by a short pilot), uni, bdpt or bdpt-naive")->capture_default_str();
     cmd->add_option("--max-depth", args->max_depth, "Cap the walk at this many vertices (biased; 0 = off)")
         ->check(CLI::Range(0, 1 << 30))
+        ->capture_default_str();
+    cmd->add_option("--qmc-dims", args->qmc_dims,
+                    "Randomised quasi-Monte Carlo for this many leading sample values of each walk, the standard "
+                    "error from independent replicates (docs/rqmc.md); 0 = plain Monte Carlo")
+        ->check(CLI::Range(0u, qmc::kMaxDims))
         ->capture_default_str();
     cmd->add_flag("--json", args->json, "Print one JSON object");
     cmd->add_flag("--stdin", args->stdin_batch,

@@ -79,7 +79,10 @@ struct MethodChoice {
     int pairs = 0;  ///< pilot pairs where f is not zero
     Diagnostics diag;  ///< the pilots' counters, and the pairs where they disagreed
 };
-inline constexpr double kEvalMinGain = 1.5;    ///< eval, lobe, slice
+/// eval, lobe, slice: the loosest rule that keeps `auto` within 10% of the
+/// better estimator when the pilot is right (issue 14); 1.1 rather than 1
+/// leaves near ties to uni.
+inline constexpr double kEvalMinGain = 1.1;
 inline constexpr double kRenderMinGain = 4.0;  ///< the preview renderer's BSDF
 MethodChoice choose_method(const Stack& stack, double min_gain = kEvalMinGain);
 
@@ -126,11 +129,23 @@ PilotComparison compare_pilots(const Estimate& uni, const Estimate& bdpt);
 
 /// Progress callback: fraction done in [0, 1]. Called from one thread.
 using ProgressFn = void (*)(double fraction, void* user);
+/// RunOptions::qmc_dims by default: the walk's leading draws (the exit and
+/// light presamples, the entrance, the first vertices below it), where
+/// stratification pays (docs/rqmc.md has the measurements).
+inline constexpr std::uint32_t kDefaultQmcDims = 24;
 struct RunOptions {
     std::uint64_t samples = 1 << 16;
     std::uint64_t seed = 1;
     Method method = Method::Uni;
     WalkOptions walk;
+    /// Randomised quasi-Monte Carlo in estimate_eval (docs/rqmc.md): the
+    /// first qmc_dims values each sample draws come from Owen-scrambled
+    /// (0,2)-sequences, one per pair of dimensions, the rest from its PCG
+    /// stream. The samples form replicates (independent randomisations) of
+    /// up to 1024 points, at least 64 of them when there are 128 samples or
+    /// more, and the standard error comes from the spread of the replicates'
+    /// means. 0 is plain Monte Carlo; at most qmc::kMaxDims (32) are used.
+    std::uint32_t qmc_dims = kDefaultQmcDims;
     ProgressFn progress = nullptr;
     void* progress_user = nullptr;
 };

@@ -15,6 +15,7 @@ public:
     }
     void seed_stream(std::uint64_t seed, std::uint64_t stream) {
         state_ = 0;
+        prefix_left_ = 0;
         inc_ = (stream << 1u) | 1u;
         next_u32();
         state_ += seed;
@@ -27,16 +28,32 @@ public:
         const auto rot = static_cast<std::uint32_t>(old >> 59u);
         return (xorshifted >> rot) | (xorshifted << ((~rot + 1u) & 31u));
     }
-    /// Uniform double in [0, 1) with 53 random bits.
+    /// Uniform double in [0, 1) with 53 random bits, or the next value of
+    /// a prefix (set_prefix).
     double next() {
+        if (prefix_left_ > 0) {
+            --prefix_left_;
+            return *prefix_++;
+        }
         const std::uint64_t hi = next_u32() >> 5;   // 27 bits
         const std::uint64_t lo = next_u32() >> 6;   // 26 bits
         return double((hi << 26) | lo) * (1.0 / 9007199254740992.0);
     }
     double operator()() { return next(); }
 
+    /// The next n draws of next() return u[0], ..., u[n-1], then the stream
+    /// resumes where it was: the leading dimensions of a randomised
+    /// quasi-Monte Carlo point (strata/qmc.h), the rest of the walk from the
+    /// stream. u must outlive those draws.
+    void set_prefix(const double* u, std::uint32_t n) {
+        prefix_ = u;
+        prefix_left_ = n;
+    }
+
 private:
     std::uint64_t state_ = 0, inc_ = 1;
+    const double* prefix_ = nullptr;
+    std::uint32_t prefix_left_ = 0;
 };
 
 /// splitmix64's finaliser: a good 64-bit mix of the bits it is given.

@@ -3,8 +3,8 @@
 // several times more efficient and uni where uni is (rough coats, diffuse
 // bases, thick media, and since its light subpath the glossy stacks whose
 // chains of glossy events once made its samples heavy-tailed, pinned here by
-// their relative variances). The decisive cases below differ by 2x to 5x in
-// efficiency or more, away from the threshold.
+// their relative variances). The decisive cases below differ by 1.5x to 5x
+// in efficiency or more, away from the threshold (1.1).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -42,18 +42,20 @@ const char* kGlossyBase = R"({"layers": [
     {"type": "medium", "ior": 1.5, "thickness": 1, "sigma_t": 0},
     {"type": "conductor", "eta": [0.2, 0.9, 1.1], "k": [3.9, 2.4, 2.2], "roughness": 0.02}]})";
 
-// Smooth layers around a rough interface, seen through the stack: one of the
-// few grid classes (smooth|absorb|rough0.3|clear|smooth>1.33) where bdpt is
-// several times more efficient (4.5x by the pilots).
+// The smooth plastic example (a smooth coat over a Lambertian base): with
+// both estimators by RQMC (docs/rqmc.md) bdpt is the more efficient at every
+// pilot pair, 1.2-2.7x measured (2-core AMD VM), 2.0x by the pilots.
+//
+// Until RQMC, the case pinned here was smooth layers around a rough interface
+// seen through the stack (smooth|absorb|rough0.3|clear|smooth>1.33, 4.5x by
+// the pilots then). RQMC cuts uni's relative variance there 26x in
+// reflection (30/50 degrees: 0.338 to 0.0129) and bdpt's 2x, so that pair now
+// goes to uni by 3x while bdpt keeps 2x through the stack: no decisive case
+// for either estimator any more (the pilots give 0.24, uni).
 TEST(MethodChoice, PicksBdptWhereItIsClearlyMoreEfficient) {
-    const MethodChoice c = choose_method(from_json(R"({"top": {"ior": 1.0}, "bottom": {"ior": 1.33}, "layers": [
-        {"type": "dielectric", "roughness": 0},
-        {"type": "medium", "ior": 1.5, "thickness": 0.5, "sigma_t": 0.8, "albedo": 0},
-        {"type": "dielectric", "roughness": 0.3},
-        {"type": "medium", "ior": 1.8, "thickness": 0.5, "sigma_t": 0},
-        {"type": "dielectric", "roughness": 0}]})"));
+    const MethodChoice c = choose_method(example("plastic.json"));
     EXPECT_EQ(c.method, Method::Bdpt);
-    EXPECT_GT(c.bdpt_over_uni, 2.0);
+    EXPECT_GT(c.bdpt_over_uni, 1.5);
     EXPECT_EQ(c.diag.disagreements, 0u);
 }
 

@@ -263,12 +263,16 @@ struct Estimator {
     std::string name;
     EvalFn eval;
     std::uint64_t max_samples;  ///< cap of the precision rounds (times STRATA_TEST_SCALE)
+    /// Cone integrals by randomised QMC (estimate_eval's default, docs/rqmc.md)
+    /// rather than i.i.d. samples: the grid checks that stratified walks stay
+    /// unbiased on every class, and that the replicates' standard error is honest.
+    bool rqmc = false;
 };
 const std::vector<Estimator>& estimators() {
     static const std::vector<Estimator> list = {
         {"uni", [](const Stack& s, const Vec3& wi, const Vec3& wo, Rng& r, Diagnostics* d) {
              return eval_uni(s, wi, wo, r, {}, d);
-         }, 1 << 18},
+         }, 1 << 18, true},
         {"uni-importance", [](const Stack& s, const Vec3& wi, const Vec3& wo, Rng& r, Diagnostics* d) {
              return eval_walk(s, wi, wo, TransportMode::Importance, r, {}, d);
          }, 1 << 18},
@@ -284,7 +288,7 @@ test::Measured cone_integral(const Estimator& e, const Stack& stack, const Vec3&
                              std::uint64_t samples, std::uint64_t seed, Health& health) {
     LocalHealth local;
     const double omega = cone.solid_angle();
-    const test::Measured m = test::monte_carlo(samples, seed, [&](Rng& rng) {
+    auto sample = [&](Rng& rng) {
         const Vec3 wo = cone.sample(rng.next(), rng.next());
         Health& h = local.local();
         const Spectrum f = e.eval(stack, wi, wo, rng, &h.diag);
@@ -293,7 +297,9 @@ test::Measured cone_integral(const Estimator& e, const Stack& stack, const Vec3&
             return Spectrum(0.0);
         }
         return f * (std::abs(wo.z) * omega);
-    });
+    };
+    const test::Measured m = e.rqmc ? test::rqmc_monte_carlo(samples, seed, kDefaultQmcDims, sample)
+                                    : test::monte_carlo(samples, seed, sample);
     const Health h = combine(local);
     health.diag += h.diag;
     health.bad += h.bad;

@@ -13,6 +13,7 @@
 #include <tbb/parallel_for.h>
 
 #include "strata/estimators.h"
+#include "strata/qmc.h"
 #include "strata/spectrum.h"
 
 namespace strata::test {
@@ -78,6 +79,36 @@ Measured monte_carlo(std::uint64_t samples, std::uint64_t seed, SampleFn sample)
     });
     Accumulator all;
     for (const Accumulator& a : acc) all.merge(a);
+    return all.measured();
+}
+
+/// monte_carlo by randomised quasi-Monte Carlo: the first `dims` values each
+/// sample draws come from a qmc::ScrambledSequence, a fresh randomisation
+/// per replicate of up to 1024 points (at least 64 replicates when there
+/// are 128 samples or more; a remainder short of a whole replicate is not
+/// drawn), and the standard error is the replicates' means' (docs/rqmc.md).
+/// Written apart from estimate_eval's driver, which tests compare with it.
+template <class SampleFn>
+Measured rqmc_monte_carlo(std::uint64_t samples, std::uint64_t seed, std::uint32_t dims, SampleFn sample) {
+    std::uint64_t size = 1;
+    while (size < 1024 && size * 128 <= samples) size *= 2;
+    const std::uint64_t replicates = std::max<std::uint64_t>(1, samples / size);
+    std::vector<Spectrum> means(replicates);
+    tbb::parallel_for(std::uint64_t(0), replicates, [&](std::uint64_t r) {
+        Rng rng(seed, 0x7e57c0deULL + r);
+        const qmc::ScrambledSequence sequence(mix64(seed + 0x9e3779b97f4a7c15ULL * (r + 1)), dims);
+        double u[qmc::kMaxDims];
+        Spectrum sum(0.0);
+        for (std::uint64_t i = 0; i < size; ++i) {
+            sequence.fill(std::uint32_t(i), u, rng);
+            rng.set_prefix(u, sequence.dims());
+            sum += sample(rng);
+            rng.set_prefix(nullptr, 0);
+        }
+        means[r] = sum / double(size);
+    });
+    Accumulator all;
+    for (const Spectrum& m : means) all.add(m);
     return all.measured();
 }
 
