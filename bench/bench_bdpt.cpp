@@ -93,33 +93,38 @@ void BM_Weights(benchmark::State& state, Method m) {
 BENCHMARK_CAPTURE(BM_Weights, bdpt, Method::Bdpt)->Arg(4)->Arg(16)->Arg(64)->Arg(256)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Weights, bdpt_naive, Method::BdptNaive)->Arg(4)->Arg(16)->Arg(64)->Arg(256)->Unit(benchmark::kMicrosecond);
 
-using strata_bench::efficiency;  // bench_efficiency.h
+using strata_bench::Pick;  // bench_efficiency.h
 
 const Vec3 kWi = direction_from_degrees(30, 0), kWo = direction_from_degrees(45, 180);
-void BM_Eff_ThickBright(benchmark::State& s, Method m) { efficiency(s, strata_bench::m4_thick_bright(), m, kWi, kWo); }
-void BM_Eff_CoatedConductor(benchmark::State& s, Method m) { efficiency(s, coated_conductor(), m, kWi, kWo); }
-void BM_Eff_CoatedConductorM3(benchmark::State& s, Method m) { efficiency(s, strata_bench::m3_coated_conductor(), m, kWi, kWo); }
-void BM_Eff_ThinSheet(benchmark::State& s, Method m) {
-    efficiency(s, thin_sheet(), m, kWi, direction_from_degrees(150, 30));
+void BM_Eff_ThickBright(benchmark::State& s, Pick p) { strata_bench::measure(s, strata_bench::m4_thick_bright(), p, kWi, kWo); }
+void BM_Eff_CoatedConductor(benchmark::State& s, Pick p) { strata_bench::measure(s, coated_conductor(), p, kWi, kWo); }
+void BM_Eff_CoatedConductorM3(benchmark::State& s, Pick p) {
+    strata_bench::measure(s, strata_bench::m3_coated_conductor(), p, kWi, kWo);
 }
-void BM_Eff_GlossyBase(benchmark::State& s, Method m) {
-    efficiency(s, glossy_base(), m, kWi, direction_from_degrees(50, 180));
+void BM_Eff_ThinSheet(benchmark::State& s, Pick p) {
+    strata_bench::measure(s, thin_sheet(), p, kWi, direction_from_degrees(150, 30));
 }
-void BM_Eff_CarPaint(benchmark::State& s, Method m) {
-    efficiency(s, load_material(std::string(STRATA_SOURCE_DIR) + "/examples/materials/car-paint.json"), m, kWi,
-               direction_from_degrees(50, 180));
+void BM_Eff_GlossyBase(benchmark::State& s, Pick p) {
+    strata_bench::measure(s, glossy_base(), p, kWi, direction_from_degrees(50, 180));
 }
-BENCHMARK_CAPTURE(BM_Eff_ThickBright, uni, Method::Uni)->Iterations(400000);
-BENCHMARK_CAPTURE(BM_Eff_ThickBright, bdpt, Method::Bdpt)->Iterations(40000);
-BENCHMARK_CAPTURE(BM_Eff_CoatedConductor, uni, Method::Uni)->Iterations(400000);
-BENCHMARK_CAPTURE(BM_Eff_CoatedConductor, bdpt, Method::Bdpt)->Iterations(100000);
-BENCHMARK_CAPTURE(BM_Eff_CoatedConductorM3, uni, Method::Uni)->Iterations(400000);
-BENCHMARK_CAPTURE(BM_Eff_CoatedConductorM3, bdpt, Method::Bdpt)->Iterations(100000);
-BENCHMARK_CAPTURE(BM_Eff_ThinSheet, uni, Method::Uni)->Iterations(400000);
-BENCHMARK_CAPTURE(BM_Eff_ThinSheet, bdpt, Method::Bdpt)->Iterations(100000);
-BENCHMARK_CAPTURE(BM_Eff_GlossyBase, uni, Method::Uni)->Iterations(400000);
-BENCHMARK_CAPTURE(BM_Eff_GlossyBase, bdpt, Method::Bdpt)->Iterations(100000);
-BENCHMARK_CAPTURE(BM_Eff_CarPaint, uni, Method::Uni)->Iterations(400000);
-BENCHMARK_CAPTURE(BM_Eff_CarPaint, bdpt, Method::Bdpt)->Iterations(40000);
+void BM_Eff_CarPaint(benchmark::State& s, Pick p) {
+    strata_bench::measure(s, load_material(std::string(STRATA_SOURCE_DIR) + "/examples/materials/car-paint.json"), p, kWi,
+                          direction_from_degrees(50, 180));
+}
+// i.i.d. per sample (uni, bdpt) and as estimate_eval runs them: RQMC, with
+// `auto-rqmc` the default eval (estimates of 2^16 samples: 6 uni, 2 bdpt).
+#define STRATA_EFF(B, N_BDPT, E_BDPT)                                                \
+    BENCHMARK_CAPTURE(B, uni, Pick::Uni)->Iterations(400000);                        \
+    BENCHMARK_CAPTURE(B, bdpt, Pick::Bdpt)->Iterations(N_BDPT);                      \
+    BENCHMARK_CAPTURE(B, uni-rqmc, Pick::UniRqmc)->Iterations(6);                    \
+    BENCHMARK_CAPTURE(B, bdpt-rqmc, Pick::BdptRqmc)->Iterations(E_BDPT);             \
+    BENCHMARK_CAPTURE(B, auto-rqmc, Pick::AutoRqmc)->Iterations(6)
+STRATA_EFF(BM_Eff_ThickBright, 40000, 1);
+STRATA_EFF(BM_Eff_CoatedConductor, 100000, 2);
+STRATA_EFF(BM_Eff_CoatedConductorM3, 100000, 2);
+STRATA_EFF(BM_Eff_ThinSheet, 100000, 2);
+STRATA_EFF(BM_Eff_GlossyBase, 100000, 2);
+STRATA_EFF(BM_Eff_CarPaint, 40000, 1);
+#undef STRATA_EFF
 
 }  // namespace

@@ -81,4 +81,23 @@ inline void efficiency_rqmc(benchmark::State& state, const strata::StackDesc& de
     state.counters["mean"] = mean.average();
 }
 
+/// What a benchmark measures: an estimator per sample (i.i.d., eval_sample),
+/// or by estimate_eval's RQMC, or `auto` (choose_method's pick for the
+/// stack, made before the timed loop; the counter "auto_bdpt" says which).
+/// AutoRqmc is what `strata eval` runs by default.
+enum class Pick { Uni, Bdpt, Auto, UniRqmc, BdptRqmc, AutoRqmc };
+
+inline void measure(benchmark::State& state, const strata::StackDesc& desc, Pick pick, const strata::Vec3& wi,
+                    const strata::Vec3& wo) {
+    using strata::Method;
+    const bool rqmc = pick == Pick::UniRqmc || pick == Pick::BdptRqmc || pick == Pick::AutoRqmc;
+    Method m = pick == Pick::Uni || pick == Pick::UniRqmc ? Method::Uni : Method::Bdpt;
+    if (pick == Pick::Auto || pick == Pick::AutoRqmc) {
+        m = strata::choose_method(strata::Stack(desc)).method;
+        state.counters["auto_bdpt"] = m == Method::Bdpt ? 1 : 0;
+    }
+    if (rqmc) efficiency_rqmc(state, desc, m, wi, wo, 1 << 16);
+    else efficiency(state, desc, m, wi, wo);
+}
+
 }  // namespace strata_bench

@@ -24,19 +24,10 @@ struct PbrtFigures {
     double ns, rel_var;
 };
 
-enum class Pick { Uni, Bdpt, Auto, UniRqmc, BdptRqmc, AutoRqmc };
+using strata_bench::Pick;
 
 void reference(benchmark::State& state, const StackDesc& desc, PbrtFigures pbrt, Pick pick) {
-    const bool rqmc = pick == Pick::UniRqmc || pick == Pick::BdptRqmc || pick == Pick::AutoRqmc;
-    Method m = pick == Pick::Uni || pick == Pick::UniRqmc ? Method::Uni : Method::Bdpt;
-    if (pick == Pick::Auto || pick == Pick::AutoRqmc) {
-        const MethodChoice c = choose_method(Stack(desc));
-        m = c.method;
-        state.counters["auto_bdpt"] = m == Method::Bdpt ? 1 : 0;
-    }
-    const Vec3 wi = direction_from_degrees(30, 0), wo = direction_from_degrees(45, 180);
-    if (rqmc) strata_bench::efficiency_rqmc(state, desc, m, wi, wo, 1 << 16);
-    else strata_bench::efficiency(state, desc, m, wi, wo);
+    strata_bench::measure(state, desc, pick, direction_from_degrees(30, 0), direction_from_degrees(45, 180));
     const double pbrt_efficiency = 1.0 / (pbrt.rel_var * pbrt.ns * 1e-9);
     state.counters["x_pbrt"] = state.counters["efficiency"].value / pbrt_efficiency;
 }

@@ -137,8 +137,10 @@ InterfaceEval DielectricInterface::evaluate(const Vec3& wo, const Vec3& wi, Tran
     // B(1 + Lambda_o, 1 + Lambda_i) (light must escape below from the height
     // it met the surface at), where the single model, like Walter et al. and
     // pbrt-v4, uses the reflection's 1 / (1 + Lambda_o + Lambda_i).
-    if (!same_side(wo, wi) && !e.f.is_black())
-        e.f *= microsurface::transmission_shadowing(distrib_.Lambda(wo), distrib_.Lambda(wi)) / distrib_.G(wo, wi);
+    if (!same_side(wo, wi) && !e.f.is_black()) {
+        const double lambda_o = distrib_.Lambda(wo), lambda_i = distrib_.Lambda(wi);
+        e.f *= microsurface::transmission_shadowing(lambda_o, lambda_i) / distrib_.G_from_lambdas(lambda_o, lambda_i);
+    }
     e.pdf_fwd = mis_pdf(wo, wi, e.pdf_fwd, lobes);
     e.pdf_rev = mis_pdf(wi, wo, e.pdf_rev, rev_lobes);
     // Bounces 2 and up, estimated by one walk (importance transport).

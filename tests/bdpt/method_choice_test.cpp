@@ -68,9 +68,15 @@ TEST(MethodChoice, PicksUniWhereItIsClearlyMoreEfficient) {
     // example as it was before it became a frosted sheet (g 0.85, albedo
     // 0.97); on the frosted one the pilots give bdpt_over_uni 0.84, so it is
     // no decisive case for either estimator.
+    //
+    // The lacquered copper was pinned here too until the pilots ran by RQMC.
+    // It is no decisive case: measured per pair (2^16 samples, RQMC) bdpt /
+    // uni is 0.31 at 30/50, 0.97 at 10/70 and 8.7 at 60/20, where uni's
+    // relative variance is 1.0-1.4 (heavy-tailed: the glossy coat over the
+    // glossy metal at grazing light) against bdpt's 0.05; the pilots' ratio
+    // moves between 0.55 and 0.98 with the random streams alone.
     const std::pair<const char*, Stack> stacks[] = {
         {"semi-infinite", example("semi-infinite.json")},
-        {"lacquered copper", example("lacquered-copper.json")},
         {"rough diffusing sheet", test_material("rough-diffusing-sheet.json")},
     };
     for (const auto& [name, stack] : stacks) {
