@@ -152,8 +152,10 @@ Estimate estimate_eval(const Stack& stack, const Vec3& wi_in, const Vec3& wo_in,
     const auto ui = unit_direction(wi_in), uo = unit_direction(wo_in);
     if (!ui || !uo) return invalid_estimate(opt);
     const Vec3 wi = *ui, wo = *uo;
-    const std::uint32_t dims = std::min(opt.qmc_dims, qmc::kMaxDims);
     const std::uint64_t size = replicate_size(opt.samples);
+    // Replicates of one point are i.i.d. samples: the stream alone gives the
+    // same distribution without the cost of a point per sample.
+    const std::uint32_t dims = size > 1 ? std::min(opt.qmc_dims, qmc::kMaxDims) : 0;
     auto results = run_chunks(opt, [&](Rng& rng, ChunkResult& r, std::uint64_t i) {
         double u[qmc::kMaxDims];
         if (dims > 0) {
