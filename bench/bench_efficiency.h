@@ -18,6 +18,18 @@
 
 namespace strata_bench {
 
+/// The counters from a mean, a per-sample variance and CPU seconds per sample.
+inline void report(benchmark::State& state, const strata::Spectrum& mean, const strata::Spectrum& var,
+                   double seconds_per_sample) {
+    double rel = 0;
+    for (std::size_t c = 0; c < strata::Spectrum::size(); ++c) rel += var[c] / (mean[c] * mean[c]);
+    rel /= double(strata::Spectrum::size());
+    state.counters["rel_var"] = rel;
+    state.counters["us_per_sample"] = 1e6 * seconds_per_sample;
+    state.counters["efficiency"] = 1.0 / (rel * seconds_per_sample);
+    state.counters["mean"] = mean.average();
+}
+
 inline void efficiency(benchmark::State& state, const strata::StackDesc& desc, strata::Method m,
                        const strata::Vec3& wi, const strata::Vec3& wo) {
     using strata::Spectrum;
@@ -35,13 +47,7 @@ inline void efficiency(benchmark::State& state, const strata::StackDesc& desc, s
         m2 += delta * (x - mean);
     }
     const double secs = double(std::clock() - t0) / CLOCKS_PER_SEC;
-    double rel = 0;
-    for (std::size_t c = 0; c < Spectrum::size(); ++c) rel += m2[c] / (n - 1) / (mean[c] * mean[c]);
-    rel /= double(Spectrum::size());
-    state.counters["rel_var"] = rel;
-    state.counters["us_per_sample"] = 1e6 * secs / n;
-    state.counters["efficiency"] = 1.0 / (rel * secs / n);
-    state.counters["mean"] = mean.average();
+    report(state, mean, m2 / (n - 1), secs / n);
 }
 
 /// The counters of efficiency() for estimate_eval's randomised QMC: each
@@ -69,16 +75,7 @@ inline void efficiency_rqmc(benchmark::State& state, const strata::StackDesc& de
         var += e.stderr_ * e.stderr_ * double(e.samples);
     }
     const double secs = double(std::clock() - t0) / CLOCKS_PER_SEC;
-    mean /= n;
-    var /= n;
-    double rel = 0;
-    for (std::size_t c = 0; c < Spectrum::size(); ++c) rel += var[c] / (mean[c] * mean[c]);
-    rel /= double(Spectrum::size());
-    const double per_sample = secs / (n * double(samples));
-    state.counters["rel_var"] = rel;
-    state.counters["us_per_sample"] = 1e6 * per_sample;
-    state.counters["efficiency"] = 1.0 / (rel * per_sample);
-    state.counters["mean"] = mean.average();
+    report(state, mean / n, var / n, secs / (n * double(samples)));
 }
 
 /// What a benchmark measures: an estimator per sample (i.i.d., eval_sample),

@@ -44,6 +44,8 @@ std::uint32_t dim1_reversed(std::uint32_t i) {
 
 }  // namespace
 
+std::uint32_t sobol_dim1(std::uint32_t i) { return reverse_bits(dim1_reversed(i)); }
+
 ScrambledSequence::ScrambledSequence(std::uint64_t seed, std::uint32_t dims) : dims_(std::min(dims, kMaxDims)) {
     std::uint64_t h = mix64(seed ^ 0x5eed5eed5eedULL);
     for (auto& s : seeds_) {

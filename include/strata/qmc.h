@@ -29,12 +29,8 @@ inline std::uint32_t reverse_bits(std::uint32_t x) {
 /// van der Corput sequence and the one from the generator matrix of the
 /// polynomial x + 1 (Pascal's triangle mod 2). Together a (0,2)-sequence.
 inline std::uint32_t sobol_dim0(std::uint32_t i) { return reverse_bits(i); }
-inline std::uint32_t sobol_dim1(std::uint32_t i) {
-    std::uint32_t r = 0;
-    for (std::uint32_t v = 1u << 31; i; i >>= 1, v ^= v >> 1)
-        if (i & 1u) r ^= v;
-    return r;
-}
+/// (The one implementation ScrambledSequence uses, src/qmc.cpp.)
+std::uint32_t sobol_dim1(std::uint32_t i);
 
 /// A hash that permutes the integers so that each bit is flipped as a
 /// function of the bits below it only (Laine and Karras 2011, with the

@@ -79,6 +79,21 @@ TEST(Sobol, FirstPointsAreSobolsPublishedOnes) {
         EXPECT_EQ(fraction(qmc::sobol_dim0(i ^ (i >> 1))), dim0[i]) << i;
         EXPECT_EQ(fraction(qmc::sobol_dim1(i ^ (i >> 1))), dim1[i]) << i;
     }
+    // The whole 32-bit matrix, high index bits included: column j (the point
+    // of index 2^j) is row j of Pascal's triangle mod 2, bit k set when
+    // C(j, k) is odd, which by Lucas's theorem is when k & j == k; and the
+    // points of other indices are XOR sums of the columns (a digital sequence).
+    for (std::uint32_t j = 0; j < 32; ++j) {
+        std::uint32_t column = 0;
+        for (std::uint32_t k = 0; k <= j; ++k)
+            if ((k & j) == k) column |= 1u << (31 - k);
+        EXPECT_EQ(qmc::sobol_dim1(1u << j), column) << "column " << j;
+    }
+    Rng rng(17);
+    for (int n = 0; n < 1000; ++n) {
+        const std::uint32_t a = rng.next_u32(), b = rng.next_u32();
+        ASSERT_EQ(qmc::sobol_dim1(a ^ b), qmc::sobol_dim1(a) ^ qmc::sobol_dim1(b)) << a << " " << b;
+    }
     // And the van der Corput sequence in natural order: the bits mirrored.
     EXPECT_EQ(fraction(qmc::sobol_dim0(6)), 0.375);
     EXPECT_EQ(fraction(qmc::sobol_dim0(0x80000000u)), std::ldexp(1.0, -32));
