@@ -166,7 +166,7 @@ TEST(BdptEstimator, PlasticClosedForm) {
         const double Fi = ref::fresnel_dielectric_exact(wi.z, 1.0, eta);
         const double Fo = ref::fresnel_dielectric_exact(wo.z, 1.0, eta);
         const double Fint = ref::diffuse_fresnel_reflectance(eta, 1.0);
-        const double expected = rho * (1 - Fi) * (1 - Fo) / (kPi * eta * eta * (1 - rho * Fint));
+        const double expected = ref::smooth_coat_over_lambertian(rho, Fi, Fo, eta, Fint);
         RunOptions o = test::fixed_run(1 << 15, 17);
         o.method = Method::Bdpt;
         EXPECT_TRUE(test::agree(estimate_eval(st, wi, wo, o), Spectrum(expected)));

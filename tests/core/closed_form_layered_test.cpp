@@ -65,7 +65,7 @@ TEST(ClosedFormLayered, SmoothCoatOverLambertianMatchesClosedForm) {
             const double Fo = ref::fresnel_dielectric_exact(wo.z, c.top_ior, c.slab_ior);
             Spectrum expected;
             for (std::size_t k = 0; k < 3; ++k)
-                expected[k] = c.rho[k] * (1 - Fi) * (1 - Fo) / (ref::kPi * eta * eta * (1 - c.rho[k] * f_int));
+                expected[k] = ref::smooth_coat_over_lambertian(c.rho[k], Fi, Fo, eta, f_int);
             for (Method m : kMethods) {
                 const Estimate e = run(stack, wi, wo, m, 101);
                 EXPECT_TRUE(test::agree(e, expected)) << where(ti, to) << " slab ior " << c.slab_ior << " " << method_name(m);

@@ -209,7 +209,7 @@ TEST(SpecularChainReference, OneInterfaceReducesToTheClassicClosedForm) {
             for (double mo : {0.95, 0.5, 0.1}) {
                 const double Fi = ref::fresnel_dielectric_exact(mi, top, slab);
                 const double Fo = ref::fresnel_dielectric_exact(mo, top, slab);
-                const double expected = rho * (1 - Fi) * (1 - Fo) / (ref::kPi * eta * eta * (1 - rho * f_int));
+                const double expected = ref::smooth_coat_over_lambertian(rho, Fi, Fo, eta, f_int);
                 EXPECT_NEAR(L.f(mi, mo, 0), expected, 1e-13 * expected) << top << " " << slab;
             }
     }

@@ -26,4 +26,13 @@ inline double diffuse_fresnel_reflectance(double n1, double n2, int nodes = 200)
     return mu_c * mu_c + 2.0 * part;  // 2 int_0^mu_c mu dmu = mu_c^2 (total internal reflection)
 }
 
+/// The classic closed form of a smooth coat (relative index eta) over a
+/// clear slab and a Lambertian base of reflectance rho:
+/// f = rho (1 - F_i)(1 - F_o) / (pi eta^2 (1 - rho F_int)), with F_i, F_o the
+/// coat's Fresnel reflectance at the two directions and F_int its diffuse
+/// reflectance seen from inside.
+inline double smooth_coat_over_lambertian(double rho, double Fi, double Fo, double eta, double f_int) {
+    return rho * (1 - Fi) * (1 - Fo) / (kPi * eta * eta * (1 - rho * f_int));
+}
+
 }  // namespace ref

@@ -54,7 +54,7 @@ ClosedFormCase smooth_coat_over_lambertian() {
     const double f_int = ref::diffuse_fresnel_reflectance(ior, 1.0);
     const double Fi = ref::fresnel_dielectric_exact(c.wi.z, 1.0, ior), Fo = ref::fresnel_dielectric_exact(c.wo.z, 1.0, ior);
     for (std::size_t k = 0; k < 3; ++k)
-        c.expected[k] = rho[k] * (1 - Fi) * (1 - Fo) / (ref::kPi * ior * ior * (1 - rho[k] * f_int));
+        c.expected[k] = ref::smooth_coat_over_lambertian(rho[k], Fi, Fo, ior, f_int);
     return c;
 }
 
