@@ -30,6 +30,12 @@ foreach(file ${STRATA_TEST_FILES})
   # (noise: the loops it runs are the library's), every test passing either
   # way (2-core VM, 2026-12-21).
   target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O1>)
+  # Under the sanitizers the instrumented library stays at -O1, and the
+  # test files, which mostly set up and assert, build at -O0: that halves
+  # their compile time (22.6 against 11.8 s for material_authoring_test).
+  if(STRATA_SANITIZE)
+    target_compile_options(${name} PRIVATE -O0)
+  endif()
   # Tests that run the CLI need it built first; the others do not wait for
   # it (the TSan stage builds one test, not the tool and the renderer).
   file(READ ${file} test_source)

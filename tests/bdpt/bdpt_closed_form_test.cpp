@@ -49,7 +49,7 @@ TEST(BdptEnergy, WhiteBaseUnderSmoothCoatLosesOnlyTheSpecularReflection) {
     for (double ti : {0.0, 45.0, 80.0}) {
         const Vec3 wi = direction_from_degrees(ti, 30);
         const double expected = 1.0 - ref::fresnel_dielectric_exact(wi.z, 1.0, 1.5);
-        EXPECT_TRUE(test::agree(bdpt_albedo(st, wi, 1 << 17, 31), Spectrum(expected))) << "theta_i " << ti;
+        EXPECT_TRUE(test::agree(bdpt_albedo(st, wi, test::scaled(1 << 17, 1 << 12), 31), Spectrum(expected))) << "theta_i " << ti;
     }
 }
 
@@ -74,7 +74,7 @@ TEST(BdptEnergy, SmoothWalledSheetConservesEnergy) {
         const double denom = 1.0 - F * F * tau * tau;
         const double Rd = F + (1 - F) * (1 - F) * F * tau * tau / denom;
         const double Td = (1 - F) * (1 - F) * tau / denom;
-        EXPECT_TRUE(test::agree(bdpt_albedo(st, wi, 1 << 17, 41), Spectrum(1.0 - Rd - Td))) << "theta_i " << ti;
+        EXPECT_TRUE(test::agree(bdpt_albedo(st, wi, test::scaled(1 << 17, 1 << 12), 41), Spectrum(1.0 - Rd - Td))) << "theta_i " << ti;
     }
 }
 

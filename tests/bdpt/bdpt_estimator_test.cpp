@@ -114,9 +114,9 @@ TEST(BdptEstimator, AgreesWithUniAndNaive) {
     for (const Case& c : cases()) {
         SCOPED_TRACE(c.name);
         const Stack st(c.desc);
-        const Estimate b = run(st, c, Method::Bdpt, 1 << 15, 1);
-        const Estimate nv = run(st, c, Method::BdptNaive, 1 << 13, 2);
-        const Estimate u = run(st, c, Method::Uni, 1 << 17, 3);
+        const Estimate b = run(st, c, Method::Bdpt, test::scaled(1 << 15, 1 << 10), 1);
+        const Estimate nv = run(st, c, Method::BdptNaive, test::scaled(1 << 13, 1 << 9), 2);
+        const Estimate u = run(st, c, Method::Uni, test::scaled(1 << 17, 1 << 12), 3);
         EXPECT_EQ(b.diag.invalid, 0u);
         EXPECT_GT(u.mean.max(), 0.0);
         EXPECT_TRUE(test::agree(b, u));

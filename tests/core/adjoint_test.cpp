@@ -63,10 +63,11 @@ TEST(Adjoint, RadianceWalkFromWoEqualsImportanceWalkFromWi) {
         }
         for (const Dirs& d : dirs) {
             const Vec3 wi = direction_from_degrees(d.ti, d.pi), wo = direction_from_degrees(d.to, d.po);
-            const auto radiance = test::monte_carlo(1 << 16, ++seed, [&](Rng& rng) {
+            const std::uint64_t n = test::scaled(1 << 16, 1 << 12);
+            const auto radiance = test::monte_carlo(n, ++seed, [&](Rng& rng) {
                 return eval_walk(stack, wo, wi, TransportMode::Radiance, rng);
             });
-            const auto importance = test::monte_carlo(1 << 16, ++seed, [&](Rng& rng) {
+            const auto importance = test::monte_carlo(n, ++seed, [&](Rng& rng) {
                 return eval_walk(stack, wi, wo, TransportMode::Importance, rng);
             });
             EXPECT_GT(radiance.mean.max(), 0) << sc.name;

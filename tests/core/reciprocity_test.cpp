@@ -63,8 +63,8 @@ TEST(Reciprocity, ReflectionIsSymmetric) {
         const Stack stack = test::stack_from_json(text);
         for (const auto& [a, b] : pairs) {
             if (a.z < 0 && !stack.transmissive()) continue;
-            const Estimate ab = test::run_eval(stack, a, b, 1 << 16, ++seed);
-            const Estimate ba = test::run_eval(stack, b, a, 1 << 16, ++seed);
+            const Estimate ab = test::run_eval(stack, a, b, test::scaled(1 << 16, 1 << 12), ++seed);
+            const Estimate ba = test::run_eval(stack, b, a, test::scaled(1 << 16, 1 << 12), ++seed);
             EXPECT_GT(ab.mean.max(), 0);
             EXPECT_TRUE(test::agree(ab, ba)) << text << "\n wi.z=" << a.z << " wo.z=" << b.z;
             ++compared;
@@ -85,8 +85,8 @@ TEST(Reciprocity, TransmissionFollowsTheEtaSquaredRelation) {
         const Stack stack = test::stack_from_json(text);
         if (!stack.transmissive()) continue;
         for (const auto& [a, b] : pairs) {
-            const Estimate ab = test::run_eval(stack, a, b, 1 << 16, ++seed);
-            const Estimate ba = test::run_eval(stack, b, a, 1 << 16, ++seed);
+            const Estimate ab = test::run_eval(stack, a, b, test::scaled(1 << 16, 1 << 12), ++seed);
+            const Estimate ba = test::run_eval(stack, b, a, test::scaled(1 << 16, 1 << 12), ++seed);
             EXPECT_GT(ab.mean.max(), 0);
             const double sa = 1.0 / (exterior_ior(stack, b) * exterior_ior(stack, b));
             const double sb = 1.0 / (exterior_ior(stack, a) * exterior_ior(stack, a));

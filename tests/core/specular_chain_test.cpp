@@ -272,7 +272,7 @@ TEST(SpecularChainReference, BaseIntegralsConvergeAndBalance) {
 
 // Sized so that the relative standard error is about 1% or less at every pair
 // below (bdpt costs more per sample and has less variance).
-constexpr std::uint64_t kUniSamples = 1 << 18, kBdptSamples = 1 << 15;
+const std::uint64_t kUniSamples = test::scaled(1 << 18, 1 << 12), kBdptSamples = test::scaled(1 << 15, 1 << 10);
 
 const std::vector<Pair> kPairs = {
     {30, 0, 45, 180},  // the user report's pair
@@ -326,7 +326,7 @@ void check_base_stacks(Method m) {
             EXPECT_EQ(e.diag.invalid + e.diag.safety_capped + e.diag.depth_limited, 0u) << where(c, p, m);
             // The test keeps its power: a few-% bias must stand out.
             for (std::size_t ch = 0; ch < 3; ++ch)
-                if (expected[ch] > 0 && e.mean[ch] > 0)
+                if (test::full_scale() && expected[ch] > 0 && e.mean[ch] > 0)
                     EXPECT_LT(e.stderr_[ch], 0.015 * expected[ch]) << where(c, p, m) << " channel " << ch;
         }
     }

@@ -14,21 +14,14 @@
 #include "strata/bsdf.h"
 #include "strata/estimators.h"
 #include "strata/stack.h"
+#include "support/scale.h"
 
 namespace strata::robust {
 
-/// STRATA_TEST_SCALE (default 1) multiplies the sample and stack counts, so
-/// that the sanitizer builds of the suite can run the same tests faster.
-inline double test_scale() {
-    const char* s = std::getenv("STRATA_TEST_SCALE");
-    if (!s) return 1.0;
-    const double v = std::atof(s);
-    return v > 0 && v <= 1000 ? v : 1.0;
-}
-inline std::uint64_t scaled(std::uint64_t n, std::uint64_t at_least = 1) {
-    const auto v = std::uint64_t(double(n) * test_scale());
-    return v < at_least ? at_least : v;
-}
+/// STRATA_TEST_SCALE (support/stats.h) multiplies the sample and stack
+/// counts, so that the sanitizer builds of the suite run the same tests faster.
+using test::scaled;
+using test::test_scale;
 
 /// One estimator of f(wi, wo) as the tests call it.
 struct EvalEstimator {

@@ -15,6 +15,7 @@
 #include "strata/estimators.h"
 #include "strata/qmc.h"
 #include "strata/spectrum.h"
+#include "support/scale.h"
 
 namespace strata::test {
 
