@@ -28,6 +28,7 @@ const std::vector<Example> kExamples = {
     {"lacquered-copper", SceneKind::Ball}, {"car-paint", SceneKind::Ball},
     {"semi-infinite", SceneKind::Ball},   {"textured-tiles", SceneKind::Ball},
     {"translucent-sheet", SceneKind::Pane}, {"lambertian", SceneKind::Pane},
+    {"pastel-satin", SceneKind::Ball},    {"frosted-glass", SceneKind::Pane},
 };
 
 strata::MaterialTemplate example(const std::string& name) {

@@ -107,21 +107,19 @@ struct Tracer {
                 const LocalBSDF bsdf = base.at(material.textured() ? *scratch.local : base.stack());
                 const Vec3 wo = hit->frame.to_local(wo_world);
                 ++tc.shading_points;
-                // Environment sampling.
+                // Environment sampling: the light's direction, when unoccluded.
                 const EnvSample es = env.sample(rng(), rng());
+                std::optional<Vec3> light;
                 if (es.pdf > 0 && !es.L.is_black()) {
                     const Vec3 wi = hit->frame.to_local(es.wi);
-                    if (wi.z != 0 && !scene.occluded(spawn(hit->p, hit->n, es.wi))) {
-                        Spectrum f(0.0);
-                        for (int k = 0; k < settings.bsdf_evals; ++k) f += bsdf.eval(wi, wo, rng);
-                        f /= double(settings.bsdf_evals);
-                        tc.bsdf_queries += std::uint64_t(settings.bsdf_evals);
-                        if (!f.is_black()) {
-                            const double w = power_heuristic(es.pdf, bsdf.pdf(wo, wi));
-                            L += p.beta * f * es.L * (std::abs(wi.z) * w / es.pdf);
-                        }
-                    }
+                    if (wi.z != 0 && !scene.occluded(spawn(hit->p, hit->n, es.wi))) light = wi;
                 }
+                const Spectrum beta_in = p.beta;
+                auto add_light = [&](const Spectrum& f) {
+                    if (!light || f.is_black()) return;
+                    const double w = power_heuristic(es.pdf, bsdf.pdf(wo, *light));
+                    L += beta_in * f * es.L * (std::abs(light->z) * w / es.pdf);
+                };
                 // BSDF sampling continues the path. Splitting: the entrance's
                 // delta reflection as a branch of its own (weight R), and the
                 // rest sampled with the entrance's reflection excluded (its
@@ -129,8 +127,22 @@ struct Tracer {
                 std::optional<LocalBSDF::EntranceReflection> split;
                 if (p.may_split) split = bsdf.entrance_reflection(wo);
                 p.may_split = false;
+                // Without a split and with one eval per light sample (the
+                // default), one walk both estimates f toward the light and
+                // samples the path on (eval_and_sample): one BSDF query per
+                // shading point instead of two. (A split walk cannot serve the
+                // light: excluding the entrance's reflection scales its
+                // connections, not the exact terms, by 1 / (1 - p).)
+                const bool shared = light && !split && settings.bsdf_evals == 1;
+                if (light && !shared) {
+                    Spectrum f(0.0);
+                    for (int k = 0; k < settings.bsdf_evals; ++k) f += bsdf.eval(*light, wo, rng);
+                    tc.bsdf_queries += std::uint64_t(settings.bsdf_evals);
+                    add_light(f / double(settings.bsdf_evals));
+                }
                 std::optional<BSDFSample> bs;
                 double rest = 1;
+                ++tc.bsdf_queries;
                 if (split) {
                     PathState mirror = p;
                     mirror.ray = spawn(hit->p, hit->n, normalize(hit->frame.to_world(split->wi)));
@@ -142,10 +154,12 @@ struct Tracer {
                     if (!(rest > 0)) break;
                     const double uc = split->probability + rest * rng();
                     const double u1 = rng(), u2 = rng();
-                    ++tc.bsdf_queries;
                     bs = bsdf.sample(wo, uc, u1, u2);
+                } else if (shared) {
+                    const auto both = bsdf.eval_and_sample(*light, wo, rng);
+                    add_light(both.f);
+                    bs = both.sample;
                 } else {
-                    ++tc.bsdf_queries;
                     bs = bsdf.sample(wo, rng);
                 }
                 if (!bs || bs->weight.is_black()) break;

@@ -45,7 +45,12 @@ TEST(RenderTexture, CheckerChangesExactlyTheCheckeredPixels) {
     ASSERT_TRUE(tex.textured());
     ASSERT_FALSE(flat.textured());
     const int n = 48;
-    const auto s = small_settings(preview::SceneKind::Probe, n, 4);
+    // 16 spp: a pixel whose every path leaves by the coat's own reflection
+    // never sees the base, and is rightly the same in both. With one walk for
+    // the light and the path (eval_and_sample), the coat's reflection (about
+    // F) takes both, so at 4 spp 7 of 11 seeds left such a pixel near the rim;
+    // at 16, none of 16 seeds did.
+    const auto s = small_settings(preview::SceneKind::Probe, n, 16);
     const auto env = preview::Environment::studio(128);
     const auto rt = preview::render(tex, env, s), rf = preview::render(flat, env, s);
     int same = 0, a_pixels = 0, b_pixels = 0;

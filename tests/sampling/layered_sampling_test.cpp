@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include "reference/diffuse_fresnel.h"
 #include "reference/microfacet_reference.h"
 #include "strata/bsdf.h"
 #include "strata/material_io.h"
@@ -480,6 +481,41 @@ TEST(EvalAndSample, BothOutputsUnbiased) {
     EXPECT_TRUE(agree(f.measured(), run_eval(stack, wl, wo, 1 << 19, 5)));
     const auto a = estimate_albedo(stack, wo, fixed_run(1 << 19, 6));
     EXPECT_TRUE(agree(albedo.measured(), a.R));
+}
+
+// The preview renderer's call on a smooth coat, where the shared walk takes
+// the coat's delta reflection by a coin flip and leaves: f must stay unbiased
+// (the transmitted walks carry 1 / (1 - F)). Against independent arbiters:
+// the closed form of a smooth coat over a Lambertian base for f, and the
+// coat's Fresnel reflectance for the share of delta samples and their weight.
+TEST(EvalAndSample, SmoothCoatAgainstTheClosedForm) {
+    const Stack stack = example("plastic");  // smooth coat (1.5), clear slab, Lambertian [0.7, 0.2, 0.1]
+    const LayeredBSDF bsdf(stack, quick_options());
+    const double theta_o = 40, theta_l = 25, deg = kPi / 180;
+    const Vec3 wo = direction_from_degrees(theta_o, 0), wl = direction_from_degrees(theta_l, 120);
+    const double Fo = ref::fresnel_dielectric_exact(std::cos(theta_o * deg), 1.0, 1.5);
+    const double Fi = ref::fresnel_dielectric_exact(std::cos(theta_l * deg), 1.0, 1.5);
+    Accumulator f, delta_weight;
+    int deltas = 0;
+    const int n = 200000;
+    Rng rng(9, 9);
+    for (int i = 0; i < n; ++i) {
+        const auto r = bsdf.eval_and_sample(wl, wo, rng);
+        f.add(r.f);
+        const bool delta = r.sample && r.sample->delta;
+        deltas += delta;
+        delta_weight.add(delta ? r.sample->weight : Spectrum(0.0));
+    }
+    const double f_int = ref::diffuse_fresnel_reflectance(1.5, 1.0);
+    const Spectrum rho({0.7, 0.2, 0.1});
+    Spectrum expected(0.0);
+    for (std::size_t c = 0; c < Spectrum::size(); ++c)
+        expected[c] = ref::smooth_coat_over_lambertian(rho[c], Fi, Fo, 1.5, f_int);
+    EXPECT_TRUE(agree(f.measured(), Measured(expected)));
+    // Delta samples are the coat's mirror reflection alone (the base is
+    // Lambertian): their expected weight is F in every channel.
+    EXPECT_TRUE(agree(delta_weight.measured(), Measured(Spectrum(Fo))));
+    EXPECT_NEAR(double(deltas) / n, Fo, 4 * std::sqrt(Fo * (1 - Fo) / n));
 }
 
 }  // namespace

@@ -57,7 +57,7 @@ struct RenderStats {
     Spectrum object_mean{0.0};         ///< mean radiance of camera samples whose primary ray hits the object
     std::uint64_t object_samples = 0;
     std::uint64_t shading_points = 0;  ///< path vertices on the layered object
-    std::uint64_t bsdf_queries = 0;    ///< eval estimates + sample walks at those vertices
+    std::uint64_t bsdf_queries = 0;    ///< walks at those vertices: eval estimates and samples (one for both when eval_and_sample serves them)
     std::uint64_t bounce_capped = 0;   ///< paths stopped by max_bounces (bias)
     double mean_spp = 0;               ///< samples per pixel in the image, averaged (spp unless adaptive)
     std::uint64_t pilot_samples = 0;   ///< adaptive: samples spent on the pilot
