@@ -8,6 +8,7 @@
 #include "reference/diffuse_fresnel.h"
 #include "reference/microfacet_reference.h"
 #include "strata/constants.h"
+#include "strata/material_io.h"
 #include "support/stats.h"
 
 namespace strata {
@@ -133,6 +134,36 @@ TEST(BdptEstimator, NaiveIsTheSameEstimatorToRoundOff) {
         const Estimate b = run(st, c, Method::Bdpt, 1 << 11, 5);
         const Estimate nv = run(st, c, Method::BdptNaive, 1 << 11, 5);
         EXPECT_TRUE(test::close_relative(b.mean, nv.mean, 1e-9, 1e-15));
+    }
+}
+
+// Light trapped by total internal reflection under a rough exit: a rough
+// coat over a clear slab over a smooth bottom to air. Walking from a
+// near-normal viewer, uni is trapped about once in 10^4 walks and its
+// connections toward the grazing light are heavy-tailed (relative variance
+// per sample ~30 at (73, 11) deg, estimates from different seeds many of
+// their standard errors apart); uni walks a reflection from its grazing end
+// (docs/unidirectional.md, "Which end the walk starts from"), where the same
+// value costs ~0.1. Both orders of the pair, against bdpt, with the power
+// pinned: the relative variance per sample stays below 1.
+TEST(BdptEstimator, TrappedLightUnderARoughExitAgreesWithUniFromEitherEnd) {
+    const Stack st(parse_material_text(R"({"layers": [
+        {"type": "dielectric", "roughness": 0.217},
+        {"type": "medium", "ior": 1.5, "thickness": 1.0, "sigma_t": 0},
+        {"type": "dielectric", "roughness": 0, "ior": 1.0}]})"));
+    for (const auto& [ti, to] : {std::pair{73.0, 11.0}, std::pair{11.0, 73.0}}) {
+        SCOPED_TRACE(testing::Message() << "theta_i " << ti << " theta_o " << to);
+        const Vec3 wi = direction_from_degrees(ti, 0), wo = direction_from_degrees(to, 180);
+        RunOptions o = test::fixed_run(1 << 16, 77);
+        const Estimate u = estimate_eval(st, wi, wo, o);
+        o.method = Method::Bdpt;
+        o.samples = 1 << 15;
+        o.seed = 78;
+        const Estimate b = estimate_eval(st, wi, wo, o);
+        EXPECT_TRUE(test::agree(u, b));
+        ASSERT_GT(u.mean[0], 0.0);
+        const double rel_var = u.stderr_[0] * u.stderr_[0] * double(u.samples) / (u.mean[0] * u.mean[0]);
+        EXPECT_LT(rel_var, 1.0);
     }
 }
 
