@@ -459,16 +459,23 @@ Spectrum eval_and_scatter(const Stack& stack, const Vec3& wi_light, const Vec3& 
 
 Spectrum eval_uni(const Stack& stack, const Vec3& wi, const Vec3& wo, Rng& rng, const WalkOptions& opt,
                   Diagnostics* diag) {
-    // A reflection is the same seen from either end (f(wi, wo) = f(wo, wi)),
-    // so the walk starts from the more grazing of the two directions, unless
-    // the interface they share is smooth: a walk entering near the normal
-    // reaches the directions near and beyond the critical angle, which
-    // grazing light feeds at once, only by rare large deviations, and its
-    // connections toward a grazing target are then heavy-tailed
-    // (docs/unidirectional.md, "Which end the walk starts from").
-    if (std::abs(wi.z) < std::abs(wo.z) && wi.z * wo.z > 0) {
-        const Interface& shared = stack.interface(wo.z > 0 ? 0 : stack.num_interfaces() - 1);
-        if (!shared.delta()) return eval_walk(stack, wi, wo, TransportMode::Radiance, rng, opt, diag);
+    // f is known from either end (reciprocity: f(wi, wo) = f(wo, wi) eta_o^2 /
+    // eta_i^2, the exterior indices on wo's and wi's sides), so the walk
+    // starts from the more grazing of the two directions, except for a
+    // reflection off a smooth outer interface. A walk entering near the normal
+    // reaches the directions near and beyond the critical angle, which grazing
+    // light feeds at once, only by rare large deviations, and its connections
+    // toward a grazing target are then heavy-tailed (docs/unidirectional.md,
+    // "Which end the walk starts from").
+    if (std::abs(wi.z) < std::abs(wo.z)) {
+        if (wi.z * wo.z > 0) {
+            const Interface& shared = stack.interface(wo.z > 0 ? 0 : stack.num_interfaces() - 1);
+            if (!shared.delta()) return eval_walk(stack, wi, wo, TransportMode::Radiance, rng, opt, diag);
+        } else if (wi.z * wo.z < 0) {
+            const double eta_i = wi.z > 0 ? stack.top_ior() : stack.bottom_ior();
+            const double eta_o = wo.z > 0 ? stack.top_ior() : stack.bottom_ior();
+            return eval_walk(stack, wi, wo, TransportMode::Radiance, rng, opt, diag) * (eta_o * eta_o / (eta_i * eta_i));
+        }
     }
     return eval_walk(stack, wo, wi, TransportMode::Radiance, rng, opt, diag);
 }

@@ -167,6 +167,32 @@ TEST(BdptEstimator, TrappedLightUnderARoughExitAgreesWithUniFromEitherEnd) {
     }
 }
 
+// The same through a sheet with two rough faces, into a denser medium below
+// (so the transmission carries the eta^2 of reciprocity when uni walks from
+// the light): uni's relative variance per sample at (73, 169) deg is ~170
+// from the near-normal end (light trapped between the faces), ~13 from the
+// grazing end (~8 with RQMC). Both directions of crossing, against bdpt.
+TEST(BdptEstimator, TrappedLightInARoughSheetAgreesWithUniFromEitherEnd) {
+    const Stack st(parse_material_text(R"({"layers": [
+        {"type": "dielectric", "roughness": 0.217},
+        {"type": "medium", "ior": 1.5, "thickness": 1.0, "sigma_t": 0},
+        {"type": "dielectric", "roughness": 0.217, "ior": 1.33}]})"));
+    for (const auto& [ti, to] : {std::pair{73.0, 169.0}, std::pair{169.0, 73.0}}) {
+        SCOPED_TRACE(testing::Message() << "theta_i " << ti << " theta_o " << to);
+        const Vec3 wi = direction_from_degrees(ti, 0), wo = direction_from_degrees(to, 180);
+        RunOptions o = test::fixed_run(1 << 16, 79);
+        const Estimate u = estimate_eval(st, wi, wo, o);
+        o.method = Method::Bdpt;
+        o.samples = 1 << 15;
+        o.seed = 80;
+        const Estimate b = estimate_eval(st, wi, wo, o);
+        EXPECT_TRUE(test::agree(u, b));
+        ASSERT_GT(u.mean[0], 0.0);
+        const double rel_var = u.stderr_[0] * u.stderr_[0] * double(u.samples) / (u.mean[0] * u.mean[0]);
+        EXPECT_LT(rel_var, 40.0);
+    }
+}
+
 TEST(BdptEstimator, RandomStacksAgreeWithUni) {
     Rng gen(31337);
     for (int k = 0; k < 6; ++k) {
