@@ -137,60 +137,52 @@ TEST(BdptEstimator, NaiveIsTheSameEstimatorToRoundOff) {
     }
 }
 
-// Light trapped by total internal reflection under a rough exit: a rough
-// coat over a clear slab over a smooth bottom to air. Walking from a
-// near-normal viewer, uni is trapped about once in 10^4 walks and its
-// connections toward the grazing light are heavy-tailed (relative variance
-// per sample ~30 at (73, 11) deg, estimates from different seeds many of
-// their standard errors apart); uni walks a reflection from its grazing end
-// (docs/unidirectional.md, "Which end the walk starts from"), where the same
-// value costs ~0.1. Both orders of the pair, against bdpt, with the power
-// pinned: the relative variance per sample stays below 1.
-TEST(BdptEstimator, TrappedLightUnderARoughExitAgreesWithUniFromEitherEnd) {
-    const Stack st(parse_material_text(R"({"layers": [
-        {"type": "dielectric", "roughness": 0.217},
-        {"type": "medium", "ior": 1.5, "thickness": 1.0, "sigma_t": 0},
-        {"type": "dielectric", "roughness": 0, "ior": 1.0}]})"));
-    for (const auto& [ti, to] : {std::pair{73.0, 11.0}, std::pair{11.0, 73.0}}) {
+// Light trapped by total internal reflection, where uni walks from the more
+// grazing of wi and wo (docs/unidirectional.md, "Which end the walk starts
+// from"): at (theta_a, theta_b) and the other way round, uni against bdpt,
+// with the power pinned: uni's relative variance per sample stays below
+// `max_rel_var`, which the walk from the near-normal end exceeds many times.
+void expect_uni_from_the_grazing_end(const char* material, double theta_a, double theta_b, double max_rel_var,
+                                     std::uint64_t seed) {
+    const Stack st(parse_material_text(material));
+    for (const auto& [ti, to] : {std::pair{theta_a, theta_b}, std::pair{theta_b, theta_a}}) {
         SCOPED_TRACE(testing::Message() << "theta_i " << ti << " theta_o " << to);
         const Vec3 wi = direction_from_degrees(ti, 0), wo = direction_from_degrees(to, 180);
-        RunOptions o = test::fixed_run(1 << 16, 77);
+        RunOptions o = test::fixed_run(1 << 16, seed);
         const Estimate u = estimate_eval(st, wi, wo, o);
         o.method = Method::Bdpt;
         o.samples = 1 << 15;
-        o.seed = 78;
+        o.seed = seed + 1;
         const Estimate b = estimate_eval(st, wi, wo, o);
         EXPECT_TRUE(test::agree(u, b));
         ASSERT_GT(u.mean[0], 0.0);
         const double rel_var = u.stderr_[0] * u.stderr_[0] * double(u.samples) / (u.mean[0] * u.mean[0]);
-        EXPECT_LT(rel_var, 1.0);
+        EXPECT_LT(rel_var, max_rel_var);
     }
+}
+
+// A rough coat over a clear slab over a smooth bottom to air. Walking from a
+// near-normal viewer, uni is trapped about once in 10^4 walks and its
+// connections toward the grazing light are heavy-tailed (relative variance
+// per sample ~23-31 at (73, 11) deg, estimates from different seeds many of
+// their standard errors apart); from the grazing end ~0.1.
+TEST(BdptEstimator, TrappedLightUnderARoughExitAgreesWithUniFromEitherEnd) {
+    expect_uni_from_the_grazing_end(R"({"layers": [
+        {"type": "dielectric", "roughness": 0.217},
+        {"type": "medium", "ior": 1.5, "thickness": 1.0, "sigma_t": 0},
+        {"type": "dielectric", "roughness": 0, "ior": 1.0}]})", 73, 11, 1.0, 77);
 }
 
 // The same through a sheet with two rough faces, into a denser medium below
 // (so the transmission carries the eta^2 of reciprocity when uni walks from
-// the light): uni's relative variance per sample at (73, 169) deg is ~170
+// the light): uni's relative variance per sample at (73, 169) deg is ~170-200
 // from the near-normal end (light trapped between the faces), ~13 from the
-// grazing end (~8 with RQMC). Both directions of crossing, against bdpt.
+// grazing end (~8 with RQMC). Both directions of crossing.
 TEST(BdptEstimator, TrappedLightInARoughSheetAgreesWithUniFromEitherEnd) {
-    const Stack st(parse_material_text(R"({"layers": [
+    expect_uni_from_the_grazing_end(R"({"layers": [
         {"type": "dielectric", "roughness": 0.217},
         {"type": "medium", "ior": 1.5, "thickness": 1.0, "sigma_t": 0},
-        {"type": "dielectric", "roughness": 0.217, "ior": 1.33}]})"));
-    for (const auto& [ti, to] : {std::pair{73.0, 169.0}, std::pair{169.0, 73.0}}) {
-        SCOPED_TRACE(testing::Message() << "theta_i " << ti << " theta_o " << to);
-        const Vec3 wi = direction_from_degrees(ti, 0), wo = direction_from_degrees(to, 180);
-        RunOptions o = test::fixed_run(1 << 16, 79);
-        const Estimate u = estimate_eval(st, wi, wo, o);
-        o.method = Method::Bdpt;
-        o.samples = 1 << 15;
-        o.seed = 80;
-        const Estimate b = estimate_eval(st, wi, wo, o);
-        EXPECT_TRUE(test::agree(u, b));
-        ASSERT_GT(u.mean[0], 0.0);
-        const double rel_var = u.stderr_[0] * u.stderr_[0] * double(u.samples) / (u.mean[0] * u.mean[0]);
-        EXPECT_LT(rel_var, 40.0);
-    }
+        {"type": "dielectric", "roughness": 0.217, "ior": 1.33}]})", 73, 169, 40.0, 79);
 }
 
 TEST(BdptEstimator, RandomStacksAgreeWithUni) {
