@@ -22,9 +22,12 @@ enum class Method { Uni, Bdpt, BdptNaive };
 std::string_view method_name(Method m);
 std::optional<Method> parse_method(std::string_view name);
 
-/// One unbiased unidirectional sample of f(wi, wo). The walk starts from
-/// `wo` in Radiance mode and connects to `wi` by next-event estimation
-/// through the exit interface, combined by MIS with the walk's own directions.
+/// One unbiased unidirectional sample of f(wi, wo). The walk runs in Radiance
+/// mode from the more grazing of `wo` and `wi` (from `wo` for a reflection
+/// off a smooth outer interface, and on ties; from `wi` it estimates f(wo, wi)
+/// and applies reciprocity, docs/unidirectional.md) and connects to the other
+/// by next-event estimation through the exit interface, combined by MIS with
+/// the walk's own directions.
 Spectrum eval_uni(const Stack& stack, const Vec3& wi, const Vec3& wo, Rng& rng,
                   const WalkOptions& opt = {}, Diagnostics* diag = nullptr);
 
