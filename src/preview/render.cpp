@@ -132,8 +132,9 @@ struct Tracer {
                 // samples the path on (eval_and_sample): one BSDF query per
                 // shading point instead of two. (A split walk cannot serve the
                 // light: excluding the entrance's reflection scales its
-                // connections, not the exact terms, by 1 / (1 - p).)
-                const bool shared = light && !split && settings.bsdf_evals == 1;
+                // connections, not the exact terms, by 1 / (1 - p). bdpt has
+                // no walk to share: there the two calls stay, in the same order.)
+                const bool shared = light && !split && settings.bsdf_evals == 1 && base.options().method == Method::Uni;
                 if (light && !shared) {
                     Spectrum f(0.0);
                     for (int k = 0; k < settings.bsdf_evals; ++k) f += bsdf.eval(*light, wo, rng);
