@@ -147,7 +147,8 @@ struct RunOptions {
     /// stream. The samples form replicates (independent randomisations) of
     /// up to 1024 points, at least 64 of them when there are 128 samples or
     /// more (below that, plain Monte Carlo), and the standard error comes
-    /// from the spread of the replicates' means. 0 is plain Monte Carlo; at most qmc::kMaxDims (32) are used.
+    /// from the spread of the replicates' means. 0 is plain Monte Carlo; at
+    /// most qmc::kMaxDims (32) are used.
     std::uint32_t qmc_dims = kDefaultQmcDims;
     ProgressFn progress = nullptr;
     void* progress_user = nullptr;
