@@ -89,7 +89,16 @@ PdfModel::PdfModel(const Stack& stack, const PdfModelOptions& options) : opt_(op
     for (int k = 0; k < stack.num_slabs(); ++k)
         if (!stack.slab(k).clear() && stack.slab(k).albedo.max() > 0) can_scatter_diffusely_ = true;
     fit_side(stack, top_, true);
-    if (transmissive_) fit_side(stack, bottom_, false);
+    if (!transmissive_) return;
+    // Every table is kept relative to wo (|cos wo|, wi's hemisphere and
+    // azimuth relative to wo's), so a mirror-symmetric stack's side below is
+    // the side above: fitting it again would only redraw the same law.
+    if (mirror_symmetric(stack)) {
+        bottom_ = top_;
+        bottom_.entry.emplace(stack.interface(stack.num_interfaces() - 1));
+        return;
+    }
+    fit_side(stack, bottom_, false);
 }
 
 void PdfModel::fit_side(const Stack& stack, Side& side, bool top) {

@@ -225,6 +225,18 @@ double min_roughness(const Stack& stack) {
     return r;
 }
 
+bool mirror_symmetric(const Stack& stack) {
+    const StackDesc& d = stack.desc();
+    if (!stack.transmissive() || d.top_ior != d.bottom_ior) return false;
+    const std::size_t n = d.interfaces.size(), m = d.slabs.size();
+    for (std::size_t i = 0; i < n; ++i)
+        if (d.interfaces[i].kind != InterfaceDesc::Kind::Dielectric || d.interfaces[i] != d.interfaces[n - 1 - i])
+            return false;
+    for (std::size_t k = 0; k < m; ++k)
+        if (d.slabs[k] != d.slabs[m - 1 - k]) return false;
+    return true;
+}
+
 StackDesc regularized(const StackDesc& desc, double alpha) {
     if (!(alpha >= 0 && alpha <= 1)) throw std::invalid_argument("regularized: alpha must be in [0, 1]");
     StackDesc d = desc;

@@ -140,6 +140,13 @@ int last_reachable_interface(const Stack& stack);
 /// interfaces, which let light through unchanged, do not count. 1 when none
 /// scatters.
 double min_roughness(const Stack& stack);
+/// True when the stack is its own mirror image through a horizontal plane:
+/// light from below meets what light from above meets, in the same order.
+/// Only all-dielectric transmissive stacks qualify (a conductor or a diffuse
+/// base is lit from above only): equal exterior indices, interface i equal to
+/// interface n - 1 - i, slab k equal to slab m - 1 - k. Everything a stack
+/// determines is then the same from either side, up to that reflection.
+bool mirror_symmetric(const Stack& stack);
 
 }  // namespace strata
 

@@ -99,5 +99,51 @@ TEST(StackDesc, KeysAnUnorderedMap) {
     EXPECT_EQ(cache.at(car_paint()), 1);
 }
 
+// mirror_symmetric decides whether the pdf model may serve light from below
+// with its tables from above: every asymmetry must say no.
+TEST(MirrorSymmetric, SymmetricSheetsOnlyAndEveryAsymmetryCounts) {
+    auto example = [](const char* name) {
+        return load_material(std::string(STRATA_SOURCE_DIR) + "/examples/materials/" + name + ".json");
+    };
+    const StackDesc sheet = example("frosted-glass");
+    EXPECT_TRUE(mirror_symmetric(Stack(sheet)));
+    EXPECT_TRUE(mirror_symmetric(Stack(example("translucent-sheet"))));
+    // Opaque bases are lit from above only.
+    for (const char* name : {"plastic", "car-paint", "coated-gold", "semi-infinite"})
+        EXPECT_FALSE(mirror_symmetric(Stack(example(name)))) << name;
+    std::vector<std::pair<const char*, StackDesc>> variants;
+    auto vary = [&](const char* what, auto change) {
+        StackDesc d = sheet;
+        change(d);
+        variants.emplace_back(what, d);
+    };
+    vary("bottom roughness", [](StackDesc& d) { d.interfaces.back().alpha_x = 0.3; });
+    vary("bottom microsurface", [](StackDesc& d) { d.interfaces.back().microsurface = Microsurface::Single; });
+    vary("bottom distribution", [](StackDesc& d) { d.interfaces.back().distribution = Distribution::Beckmann; });
+    vary("exterior below", [](StackDesc& d) { d.bottom_ior = 1.33; });
+    vary("two slabs of different media", [](StackDesc& d) {
+        Slab s = d.slabs[0];
+        s.sigma_t = Spectrum(2.0);
+        s.albedo = Spectrum(0.5);
+        d.slabs.push_back(s);
+        InterfaceDesc matched;  // index-matched between the two
+        matched.alpha_x = matched.alpha_y = 0;
+        d.interfaces.insert(d.interfaces.begin() + 1, matched);
+    });
+    for (const auto& [what, d] : variants) EXPECT_FALSE(mirror_symmetric(Stack(d))) << what;
+    // A | B | A between equal rough interfaces is symmetric; A | B | B is not.
+    StackDesc aba = sheet;
+    Slab b = aba.slabs[0];
+    b.ior = 1.3;
+    b.sigma_t = Spectrum(1.0);
+    InterfaceDesc inner;
+    inner.alpha_x = inner.alpha_y = 0.2;
+    aba.slabs = {aba.slabs[0], b, aba.slabs[0]};
+    aba.interfaces = {sheet.interfaces[0], inner, inner, sheet.interfaces[1]};
+    EXPECT_TRUE(mirror_symmetric(Stack(aba)));
+    aba.slabs[2] = b;
+    EXPECT_FALSE(mirror_symmetric(Stack(aba)));
+}
+
 }  // namespace
 }  // namespace strata

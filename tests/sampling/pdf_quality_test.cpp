@@ -81,6 +81,23 @@ TEST(PdfQuality, L1DistanceToTheSampledDensityOnTheExamples) {
     expect_close_on_the_examples({}, 0.35, "default");  // measured 0.12-0.31 (noise floor 0.04-0.09)
 }
 
+// A mirror-symmetric sheet fits its side above only and serves light from
+// below with the same tables (PdfModel's constructor): checked here against
+// what sample() draws from below, which knows nothing of the shortcut.
+TEST(PdfQuality, MirroredSideOfSymmetricSheetsMatchesTheSampledDensity) {
+    for (const char* name : {"translucent-sheet", "frosted-glass"}) {
+        const LayeredBSDF bsdf(
+            Stack(load_material(std::string(STRATA_SOURCE_DIR) + "/examples/materials/" + name + ".json")), {});
+        ASSERT_TRUE(mirror_symmetric(bsdf.stack())) << name;
+        for (double theta : {160.0, 120.0}) {
+            const L1 r = l1_distance(bsdf, direction_from_degrees(theta, 10), 400000);
+            std::printf("[ L1 ] mirrored  %-18s theta_o %4.0f  L1 = %.4f  (histogram noise floor %.4f)\n", name, theta,
+                        r.distance, r.noise_floor);
+            EXPECT_LT(r.distance, 0.35) << name;  // the bound of the fitted sides above
+        }
+    }
+}
+
 TEST(PdfQuality, LargerFitIsCloser) {
     BSDFOptions o;
     o.pdf = PdfModelOptions::large();
