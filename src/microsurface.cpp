@@ -67,13 +67,20 @@ Vec3 scatter(const Facets& f, State& s, const Vec3& wi, const Vec3& m, double u,
 // arriving from wi, with the normal drawn from those visible from wi,
 // sends it along wt, times the reflectance (a conductor's energy factor);
 // wt.z < 0 is a refraction into the other side.
-Spectrum scatter_density(const MicrofacetDistribution& D, const Facets& f, int side, const Vec3& wi, const Vec3& wt) {
+// lambda_wi is Lambda_signed(wi), which the walk already has.
+Spectrum scatter_density(const MicrofacetDistribution& D, const Facets& f, int side, const Vec3& wi, double lambda_wi,
+                         const Vec3& wt) {
+    // D.D_visible_from(wi, m), from the Lambda given.
+    auto visible = [&](const Vec3& m) {
+        const double c = dot(wi, m), projected = (1.0 + lambda_wi) * wi.z;
+        return c > 0 && projected > 0 ? c * D.D(m) / projected : 0.0;
+    };
     if (wt.z > 0 || !f.dielectric) {
         if (!(wt.z > 0)) return Spectrum(0.0);
         const Vec3 m = normalize(wi + wt);
         if (!(m.z > 0)) return Spectrum(0.0);
         const double c = dot(wi, m);
-        const double p = D.D_visible_from(wi, m) / (4.0 * c);
+        const double p = visible(m) / (4.0 * c);
         if (!(p > 0)) return Spectrum(0.0);
         if (!f.dielectric) return fresnel_conductor(c, f.eta, f.k) * p;
         return Spectrum(p * fresnel_dielectric(c, eta_from(f, side)));
@@ -85,13 +92,14 @@ Spectrum scatter_density(const MicrofacetDistribution& D, const Facets& f, int s
     if (!(ci > 0) || !(ct < 0)) return Spectrum(0.0);
     const double F = fresnel_dielectric(ci, eta);
     const double jacobian = sqr(eta) * -ct / sqr(ci + eta * ct);
-    return Spectrum(D.D_visible_from(wi, m) * (1.0 - F) * jacobian);
+    return Spectrum(visible(m) * (1.0 - F) * jacobian);
 }
 
 // The walk, shared by sample() and estimate(): from wo (BSDF direction)
-// until the light escapes, with visit(state, bounce) at every bounce before
-// it scatters. Returns the state it escaped with (side frame), ok = false
-// when it was lost (the bounce bound, or a degenerate direction).
+// until the light escapes, with visit(state, bounce, lambda) at every bounce
+// before it scatters (lambda: Lambda_signed of the arrival direction -w).
+// Returns the state it escaped with (side frame), ok = false when it was
+// lost (the bounce bound, or a degenerate direction).
 template <class Visit>
 bool walk(const MicrofacetDistribution& D, const Facets& f, const Vec3& wo, double uc, double u1, double u2,
           Rng& rng, State& s, int& bounces, Visit&& visit) {
@@ -101,10 +109,13 @@ bool walk(const MicrofacetDistribution& D, const Facets& f, const Vec3& wo, doub
     s.h = kAbove;
     s.energy = Spectrum(1.0);
     for (bounces = 0; bounces < kMaxBounces; ++bounces) {
-        s.h = sample_height(D, s.w, s.h, rng.next());
+        // Lambda is even in the direction: one value serves the height and,
+        // as Lambda_signed of -w, the facet densities of the visit.
+        const double lambda = D.Lambda(s.w);
+        s.h = sample_height_from(lambda, s.w, s.h, rng.next());
         if (s.h == kInf) return true;
         if (!std::isfinite(s.h)) return false;
-        visit(s, bounces + 1);
+        visit(s, bounces + 1, s.w.z < 0 ? lambda : -1.0 - lambda);
         const bool first = bounces == 0;
         const Vec3 wi = -s.w;
         const Vec3 m = D.sample_visible_from(wi, first ? u1 : rng.next(), first ? u2 : rng.next());
@@ -127,21 +138,32 @@ bool walk(const MicrofacetDistribution& D, const Facets& f, const Vec3& wo, doub
 }  // namespace
 
 double escape_probability(const MicrofacetDistribution& D, const Vec3& w, double h) {
-    if (!(w.z > 0)) return 0;
-    const double lambda = D.Lambda(w);
-    return std::pow(height_cdf(h), lambda);
+    return w.z > 0 ? std::pow(height_cdf(h), D.Lambda(w)) : 0.0;
 }
 
 double sample_height(const MicrofacetDistribution& D, const Vec3& w, double h, double u) {
+    return sample_height_from(D.Lambda(w), w, h, u);
+}
+
+double sample_height_from(double lambda, const Vec3& w, double h, double u) {
     // Heading up: the ray is unobstructed up to height h' with probability
     // (C1(h) / C1(h'))^Lambda, so it escapes with C1(h)^Lambda; heading down
     // the same law holds with Lambda_signed < -1, and it always meets the
-    // surface. Solving 1 - (C1(h) / C1(h'))^Lambda = u for h'.
-    if (w.z > 0 && u >= 1.0 - escape_probability(D, w, h)) return kInf;
-    const double lambda = D.Lambda_signed(w);
+    // surface. Solving 1 - (C1(h) / C1(h'))^Lambda_signed = u for h' gives
+    // C1(h') = C1(h) / (1 - u)^(1 / Lambda_signed); heading up it escapes
+    // exactly when that exceeds 1 (u >= 1 - C1(h)^Lambda), so one power
+    // decides both.
+    const double c1 = height_cdf(h);
+    if (w.z > 0) {
+        // Nothing above can block it (Beckmann's Lambda rounds to 0 or just
+        // below it near the normal, where it escapes with C1^Lambda >= 1).
+        if (c1 >= 1 || lambda <= 0) return kInf;
+        if (!std::isfinite(lambda)) return h;
+        const double c = c1 / std::pow(1.0 - u, 1.0 / lambda);
+        return c >= 1 ? kInf : height_from_cdf(c);
+    }
     if (!std::isfinite(lambda) || w.z == 0) return h;  // horizontal: meets the surface where it is
-    if (lambda == 0) return kInf;
-    const double c = height_cdf(h) / std::pow(1.0 - u, 1.0 / lambda);
+    const double c = c1 * std::pow(1.0 - u, 1.0 / (1.0 + lambda));
     return height_from_cdf(std::min(1.0, c));
 }
 
@@ -150,7 +172,7 @@ WalkSample sample(const MicrofacetDistribution& D, const Facets& facets, const V
     WalkSample out;
     State s;
     int bounces = 0;
-    if (!walk(D, facets, wo, uc, u1, u2, rng, s, bounces, [](const State&, int) {})) return out;
+    if (!walk(D, facets, wo, uc, u1, u2, rng, s, bounces, [](const State&, int, double) {})) return out;
     if (bounces == 0) return out;  // cannot happen (light from above always meets the surface), but never pass it on
     out.wi = s.w * double(s.side);
     out.energy = s.energy;
@@ -166,14 +188,16 @@ Spectrum estimate(const MicrofacetDistribution& D, const Facets& facets, const V
     int bounces = 0;
     // The first bounce's numbers are fresh: no caller stratifies an estimate.
     const double uc = rng.next(), u1 = rng.next(), u2 = rng.next();
-    walk(D, facets, wo, uc, u1, u2, rng, s, bounces, [&](const State& st, int bounce) {
+    const double lambda_target = D.Lambda(wi);  // escaping along wi, from either side (Lambda is even)
+    walk(D, facets, wo, uc, u1, u2, rng, s, bounces, [&](const State& st, int bounce, double lambda_arrival) {
         if (bounce < min_bounces || (only > 0 && bounce != only)) return;
         const Vec3 wt = wi * double(st.side);  // the target in the side frame
-        const Spectrum p = scatter_density(D, facets, st.side, -st.w, wt);
+        const Spectrum p = scatter_density(D, facets, st.side, -st.w, lambda_arrival, wt);
         if (p.is_black()) return;
         // Escaping along wt: from this side (reflection) or, refracted, from
         // the other side's frame, where wt and the height are negated.
-        const double esc = wt.z > 0 ? escape_probability(D, wt, st.h) : escape_probability(D, -wt, -st.h);
+        const double h = wt.z > 0 ? st.h : -st.h;
+        const double esc = wt.z != 0 ? std::pow(height_cdf(h), lambda_target) : 0.0;
         sum += st.energy * p * esc;
     });
     return sum.is_finite() ? sum : Spectrum(0.0);

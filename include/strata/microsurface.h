@@ -66,6 +66,9 @@ double escape_probability(const MicrofacetDistribution& D, const Vec3& w, double
 /// The height at which a ray from height h along w next meets the
 /// microsurface, or +infinity when it escapes (only possible heading up).
 double sample_height(const MicrofacetDistribution& D, const Vec3& w, double h, double u);
+/// The same from lambda = Lambda(w), which a walk that needs it elsewhere
+/// computes once.
+double sample_height_from(double lambda, const Vec3& w, double h, double u);
 
 /// What a microfacet is made of. Dielectric: eta_above and eta_below are
 /// the media on either side of the (macro) interface. Conductor: eta and k
