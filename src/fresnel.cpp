@@ -13,9 +13,12 @@ double fresnel_dielectric(double cos_i, double eta) {
     const double sin2_t = (1.0 - cos_i * cos_i) / (eta * eta);
     if (sin2_t >= 1.0) return 1.0;
     const double cos_t = std::sqrt(1.0 - sin2_t);
-    const double r_par = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
-    const double r_perp = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
-    return 0.5 * (r_par * r_par + r_perp * r_perp);
+    // r_par = a / b and r_perp = c / d, summed over one division (the walk's
+    // hot path: every microfacet event of a dielectric evaluates this).
+    const double a = eta * cos_i - cos_t, b = eta * cos_i + cos_t;
+    const double c = cos_i - eta * cos_t, d = cos_i + eta * cos_t;
+    const double b2 = b * b, d2 = d * d;
+    return 0.5 * (a * a * d2 + c * c * b2) / (b2 * d2);
 }
 
 double fresnel_conductor(double cos_i, double eta, double k) {

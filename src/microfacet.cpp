@@ -111,7 +111,7 @@ Vec3 MicrofacetDistribution::sample_visible_from(const Vec3& w_in, double u1, do
         const double z = (1.0 - u1) * (1.0 + wh.z) - wh.z;
         const double s = safe_sqrt(1.0 - z * z);
         const CosSin phi = cos_sin_turns(u2);
-        n = normalize(Vec3(s * phi.c, s * phi.s, z) + wh);
+        n = Vec3(s * phi.c, s * phi.s, z) + wh;  // unnormalised: the unstretching below normalises
     } else {
         n = beckmann_visible_normal(wh, u1, u2);  // slope space, for theta up to pi
     }
