@@ -62,11 +62,13 @@ double multiple_diffuse_share(const MicrofacetDistribution& d) {
 // ---------------------------------------------------------------- dielectric
 
 InterfaceEval DielectricInterface::evaluate_single(const Vec3& wo, const Vec3& wi, TransportMode mode, Lobes lobes,
-                                                   Lobes rev_lobes) const {
+                                                   Lobes rev_lobes, bool density_only) const {
     InterfaceEval e;
     if (delta() || wo.z == 0 || wi.z == 0) return e;
     const double eta = eta_for(wo);  // relative IOR seen from wo's side
     const bool reflect = same_side(wo, wi);
+    const Lobes lobe = reflect ? Lobes::Reflection : Lobes::Transmission;
+    if (density_only && !has(lobes, lobe)) return e;
     const double etap = reflect ? 1.0 : eta;
     const auto wm = half_vector(wo, wi, etap);
     if (!wm) return e;
@@ -74,25 +76,29 @@ InterfaceEval DielectricInterface::evaluate_single(const Vec3& wo, const Vec3& w
     // F is the same seen from either end: a refracted pair has equal transmittance.
     const double F = fresnel_dielectric(std::abs(cos_o), eta);
     const double D = distrib_.D(*wm);
-    const double lambda_o = distrib_.Lambda(wo), lambda_i = distrib_.Lambda(wi);
+    const double lambda_o = distrib_.Lambda(wo);
+    const double denom = reflect ? 0.0 : sqr(cos_i + cos_o / etap);
+    // The visible-normal density seen from wo (G1 = 1 / (1 + Lambda)), times the lobe's choice.
+    const auto c = choose(F, lobes);
+    if (has(lobes, lobe) && !c.none())
+        e.pdf_fwd = reflect ? reflection_pdf(D, lambda_o, wo.z) * c.p_reflect()
+                            : D * std::abs(cos_o) / ((1.0 + lambda_o) * std::abs(wo.z)) * std::abs(cos_i) / denom *
+                                  (1.0 - c.p_reflect());
+    if (density_only) return e;  // pdf(): neither the value nor the reverse density, nor Lambda(wi)
+    const double lambda_i = distrib_.Lambda(wi);
     const double G = distrib_.G_from_lambdas(lambda_o, lambda_i);
-    const Lobes lobe = reflect ? Lobes::Reflection : Lobes::Transmission;
-    const auto c = choose(F, lobes), rc = choose(F, rev_lobes);
+    const auto rc = choose(F, rev_lobes);
     if (reflect) {
         e.f = Spectrum(D * G * F / std::abs(4.0 * wi.z * wo.z));
-        if (has(lobes, lobe) && !c.none()) e.pdf_fwd = reflection_pdf(D, lambda_o, wo.z) * c.p_reflect();
         if (has(rev_lobes, lobe) && !rc.none()) e.pdf_rev = reflection_pdf(D, lambda_i, wi.z) * rc.p_reflect();
         return e;
     }
-    const double denom = sqr(cos_i + cos_o / etap);
     double ft = D * G * (1.0 - F) * std::abs(cos_i * cos_o / (denom * wi.z * wo.z));
     // Radiance is compressed into the denser side: f carries (eta_o/eta_i)^2.
     if (mode == TransportMode::Radiance) ft /= sqr(etap);
     e.f = Spectrum(ft);
-    // Visible-normal densities seen from each end (G1 = 1 / (1 + Lambda)).
-    const double dvis_o = D * std::abs(cos_o) / ((1.0 + lambda_o) * std::abs(wo.z));
+    // The same density seen from wi.
     const double dvis_i = D * std::abs(cos_i) / ((1.0 + lambda_i) * std::abs(wi.z));
-    if (has(lobes, lobe) && !c.none()) e.pdf_fwd = dvis_o * std::abs(cos_i) / denom * (1.0 - c.p_reflect());
     if (has(rev_lobes, lobe) && !rc.none())
         e.pdf_rev = dvis_i * std::abs(cos_o) / sqr(cos_o + cos_i * etap) * (1.0 - rc.p_reflect());
     return e;
@@ -155,7 +161,7 @@ Spectrum DielectricInterface::f(const Vec3& wo, const Vec3& wi, TransportMode mo
 }
 
 double DielectricInterface::pdf(const Vec3& wo, const Vec3& wi, Lobes lobes) const {
-    return mis_pdf(wo, wi, evaluate_single(wo, wi, TransportMode::Radiance, lobes, Lobes::All).pdf_fwd, lobes);
+    return mis_pdf(wo, wi, evaluate_single(wo, wi, TransportMode::Radiance, lobes, Lobes::All, true).pdf_fwd, lobes);
 }
 
 std::optional<InterfaceSample> DielectricInterface::sample(const Vec3& wo, double uc, double u1, double u2,

@@ -107,8 +107,9 @@ public:
 
 private:
     double eta_for(const Vec3& wo) const { return wo.z > 0 ? eta_below_ / eta_above_ : eta_above_ / eta_below_; }
+    /// density_only: pdf_fwd alone (what pdf() needs).
     InterfaceEval evaluate_single(const Vec3& wo, const Vec3& wi, TransportMode mode, Lobes lobes,
-                                  Lobes rev_lobes) const;
+                                  Lobes rev_lobes, bool density_only = false) const;
     double mis_pdf(const Vec3& wo, const Vec3& wi, double single_pdf, Lobes lobes) const;
     microsurface::Facets facets() const { return {true, eta_above_, eta_below_, Spectrum(1.0), Spectrum(0.0)}; }
     double eta_above_, eta_below_;
