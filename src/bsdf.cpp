@@ -135,10 +135,7 @@ BSDFSample LocalBSDF::to_bsdf_sample(const Vec3& wo, const ScatteredDirection& s
     b.pdf = s.delta ? 0.0 : material_.pdf_model().pdf(wo, s.w);
     b.flags = (b.reflection ? BSDFFlags::Reflection : BSDFFlags::Transmission) |
               (s.delta ? BSDFFlags::Specular : s.diffuse ? BSDFFlags::Diffuse : BSDFFlags::Glossy);
-    if (!b.reflection) {
-        auto ior = [&](const Vec3& w) { return w.z > 0 ? stack_.top_ior() : stack_.bottom_ior(); };
-        b.eta = ior(s.w) / ior(wo);
-    }
+    if (!b.reflection) b.eta = stack_.exterior_ior(s.w) / stack_.exterior_ior(wo);
     return b;
 }
 

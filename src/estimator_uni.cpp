@@ -472,8 +472,7 @@ Spectrum eval_uni(const Stack& stack, const Vec3& wi, const Vec3& wo, Rng& rng, 
             const Interface& shared = stack.interface(wo.z > 0 ? 0 : stack.num_interfaces() - 1);
             if (!shared.delta()) return eval_walk(stack, wi, wo, TransportMode::Radiance, rng, opt, diag);
         } else if (wi.z * wo.z < 0) {
-            const double eta_i = wi.z > 0 ? stack.top_ior() : stack.bottom_ior();
-            const double eta_o = wo.z > 0 ? stack.top_ior() : stack.bottom_ior();
+            const double eta_i = stack.exterior_ior(wi), eta_o = stack.exterior_ior(wo);
             return eval_walk(stack, wi, wo, TransportMode::Radiance, rng, opt, diag) * (eta_o * eta_o / (eta_i * eta_i));
         }
     }

@@ -17,7 +17,9 @@
 //    density so that it is positive wherever f can be. The defaults cost
 //    2-17 ms of CPU a material (docs/sampling.md).
 // Both parts are divided by the probability that a walk succeeds, so the
-// model describes the directions sample() actually returns.
+// model describes the directions sample() actually returns. A
+// mirror-symmetric stack (stack.h) fits the side above only and serves light
+// from below with it: every table is relative to wo.
 //
 // Normalisation: the integral of pdf(wo, .) over the sphere is
 // 1 - delta_probability(wo). Delta samples (whole walk specular) have no

@@ -76,6 +76,8 @@ public:
     const std::string& name() const { return desc_.name; }
     double top_ior() const { return desc_.top_ior; }
     double bottom_ior() const { return desc_.bottom_ior; }
+    /// The index of the exterior medium on w's side: above for w.z > 0, else below.
+    double exterior_ior(const Vec3& w) const { return w.z > 0 ? top_ior() : bottom_ior(); }
 
     /// Depth of interface i.
     double depth(int i) const { return depth_[std::size_t(i)]; }

@@ -18,6 +18,7 @@
 
 #include <gtest/gtest.h>
 
+#include "strata/estimators.h"
 #include "support/stacks.h"
 #include "support/stats.h"
 
@@ -71,6 +72,38 @@ TEST(Reciprocity, ReflectionIsSymmetric) {
         }
     }
     EXPECT_EQ(compared, 4 + 4 + 3 + 3);
+}
+
+// The test above compares estimates of f(a, b) and f(b, a), but uni walks
+// from the more grazing end of a pair in both (eval_uni), so where the shared
+// interface is rough it compares two walks from the same end. Here the walks
+// are chosen explicitly: the walk entering along wo, and the one entering
+// along wi, whose value is f(wo, wi) by the physics of reflection alone.
+TEST(Reciprocity, ReflectionIsSymmetricBetweenTheWalksFromEitherEnd) {
+    const std::vector<std::pair<Vec3, Vec3>> pairs = {
+        {direction_from_degrees(20, 0), direction_from_degrees(55, 140)},
+        {direction_from_degrees(80, 0), direction_from_degrees(35, 180)},
+        {direction_from_degrees(140, 0), direction_from_degrees(110, 200)},  // below (transmissive stacks only)
+    };
+    const std::uint64_t n = test::scaled(1 << 16, 1 << 12);
+    std::uint64_t seed = 50;
+    int compared = 0;
+    for (const char* text : kStacks) {
+        const Stack stack = test::stack_from_json(text);
+        for (const auto& [wi, wo] : pairs) {
+            if (wi.z < 0 && !stack.transmissive()) continue;
+            auto walk_from = [&](const Vec3& start, const Vec3& target) {
+                return test::monte_carlo(n, ++seed, [&](Rng& rng) {
+                    return eval_walk(stack, start, target, TransportMode::Radiance, rng, WalkOptions{});
+                });
+            };
+            const test::Measured from_wo = walk_from(wo, wi), from_wi = walk_from(wi, wo);
+            EXPECT_GT(from_wo.mean.max(), 0);
+            EXPECT_TRUE(test::agree(from_wo, from_wi)) << text << "\n wi.z=" << wi.z << " wo.z=" << wo.z;
+            ++compared;
+        }
+    }
+    EXPECT_EQ(compared, 3 + 3 + 2 + 2);
 }
 
 TEST(Reciprocity, TransmissionFollowsTheEtaSquaredRelation) {
