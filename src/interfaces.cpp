@@ -191,12 +191,12 @@ std::optional<InterfaceSample> DielectricInterface::sample(const Vec3& wo, doubl
         if (c.none()) return std::nullopt;
         if (uc < c.p_reflect()) {
             const Vec3 wi(-wo.x, -wo.y, wo.z);
-            return InterfaceSample{wi, lobe.R / std::abs(wi.z), c.p_reflect(), true};
+            return InterfaceSample{wi, lobe.R / std::abs(wi.z), c.p_reflect(), true, c.p_reflect()};
         }
         const Vec3 n(0, 0, wo.z > 0 ? 1.0 : -1.0);
         const auto wi = refract(wo, n, eta);
         if (!wi || wi->z == 0) return std::nullopt;
-        return InterfaceSample{*wi, lobe.T / std::abs(wi->z), 1.0 - c.p_reflect(), true};
+        return InterfaceSample{*wi, lobe.T / std::abs(wi->z), 1.0 - c.p_reflect(), true, 1.0 - c.p_reflect()};
     }
     const Vec3 wm = distrib_.sample_visible(wo, u1, u2);
     const double cos_om = dot(wo, wm);
@@ -211,7 +211,7 @@ std::optional<InterfaceSample> DielectricInterface::sample(const Vec3& wo, doubl
         if (!same_side(wo, wi)) return std::nullopt;
         const double pdf = reflection_pdf(D, lambda_o, wo.z) * c.p_reflect();
         const Spectrum f(D * distrib_.G_from_lambdas(lambda_o, distrib_.Lambda(wi)) * F / std::abs(4.0 * wi.z * wo.z));
-        return InterfaceSample{wi, f, pdf, false};
+        return InterfaceSample{wi, f, pdf, false, c.p_reflect()};
     }
     const Vec3 n = cos_om > 0 ? wm : -wm;
     const auto wi = refract(wo, n, eta);
@@ -221,7 +221,7 @@ std::optional<InterfaceSample> DielectricInterface::sample(const Vec3& wo, doubl
     double ft = D * distrib_.G_from_lambdas(lambda_o, distrib_.Lambda(*wi)) * (1.0 - F) *
                 std::abs(dot(*wi, wm) * cos_om / (denom * wi->z * wo.z));
     if (mode == TransportMode::Radiance) ft /= sqr(eta);
-    return InterfaceSample{*wi, Spectrum(ft), pdf, false};
+    return InterfaceSample{*wi, Spectrum(ft), pdf, false, 1.0 - c.p_reflect()};
 }
 
 // ----------------------------------------------------------------- conductor

@@ -54,8 +54,7 @@ bool leaves_at_first_vertex(int num_interfaces, const Vec3& wo, const Vec3& wi) 
 // Probability that the entry's sampler, given its two direction numbers,
 // returns a direction that leaves at once (a reflection; either lobe for a
 // one-interface stack). The sampler picks its lobe by uc < p_reflect, so the
-// expectation over uc is the lobe's probability, which is the sample's
-// density over the density of that lobe alone (a delta sample carries it).
+// expectation over uc is the lobe's probability, which the sample reports.
 struct Leave {
     double p = 0;   // probability of leaving
     int lobes = 0;  // bit k: lobe k (reflection, transmission) gives a direction that leaves
@@ -66,9 +65,7 @@ Leave leave_probability(const Interface& entry, const Vec3& wo, double u1, doubl
         const double uc = k == 0 ? 0.0 : std::nextafter(1.0, 0.0);  // the reflection, then the transmission
         const auto s = entry.sample(wo, uc, u1, u2, TransportMode::Radiance, Lobes::All);
         if (!s || !(s->pdf > 0) || (s->wi.z * wo.z > 0) != (k == 0)) continue;  // this lobe cannot leave
-        const double lobe = s->delta ? 1.0 : entry.pdf(wo, s->wi, k == 0 ? Lobes::Reflection : Lobes::Transmission);
-        if (!(lobe > 0)) continue;
-        l.p += std::min(1.0, s->pdf / lobe);
+        l.p += std::min(1.0, s->lobe_probability);
         l.lobes |= 1 << k;
     }
     return l;

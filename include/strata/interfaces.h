@@ -48,6 +48,11 @@ struct InterfaceSample {
     Spectrum f;       ///< BSDF value; for a delta lobe its coefficient over |cos wi|
     double pdf = 0;   ///< solid-angle density, or the discrete probability of a delta lobe
     bool delta = false;
+    /// The probability with which the sampler chose this sample's lobe by
+    /// uc, given the other numbers (pdf is this times the lobe's own
+    /// density). 1 where nothing is chosen by uc: one lobe only, or a
+    /// multiple-scattering walk, whose every bounce decides.
+    double lobe_probability = 1;
 };
 
 /// The two lobes of a delta interface for light arriving along -wo: the

@@ -109,6 +109,38 @@ TEST(ClosedFormInterface, RoughDielectricMatchesWalterBsdf) {
     EXPECT_GT(transmission_nonzero, 100);
 }
 
+// sample() reports the probability of the lobe it chose by uc: the Fresnel
+// reflectance at the sampled microfacet (smooth: at the normal) for a
+// reflection, one minus it for a refraction (the pdf model's first-exit
+// quadrature integrates it). The microfacet is recovered from the pair and
+// the reflectance taken from the reference's amplitudes.
+TEST(ClosedFormInterface, DielectricSamplesReportTheFresnelLobeChoice) {
+    Rng rng(41, 3);
+    int reflections = 0, refractions = 0;
+    for (const auto& [top, bottom] : std::vector<std::pair<double, double>>{{1.0, 1.5}, {1.33, 1.0}}) {
+        for (double alpha : {0.0, 0.3}) {
+            const Stack stack = one_interface({{"type", "dielectric"}, {"roughness", alpha}}, top, bottom);
+            const Interface& I = stack.interface(0);
+            for (int k = 0; k < 400; ++k) {
+                const Vec3 wo = direction_from_degrees(k % 2 ? 40.0 + 0.1 * k : 180.0 - 0.2 * k, 17.0 * k);
+                const auto s = I.sample(wo, rng.next(), rng.next(), rng.next(), TransportMode::Radiance);
+                if (!s) continue;
+                const bool reflect = s->wi.z * wo.z > 0;
+                const double n_o = wo.z > 0 ? top : bottom, n_i = s->wi.z > 0 ? top : bottom;
+                // The generalised half vector n_o wo + n_i wi (reflection: wo + wi).
+                Vec3 h = reflect ? wo + s->wi : wo * n_o + s->wi * n_i;
+                if (alpha == 0) h = Vec3(0, 0, 1);
+                h = h / std::sqrt(dot(h, h));
+                const double F = ref::fresnel_dielectric_exact(dot(wo, h), n_o, wo.z > 0 ? bottom : top);
+                EXPECT_NEAR(s->lobe_probability, reflect ? F : 1.0 - F, 1e-9) << "alpha " << alpha << " k " << k;
+                (reflect ? reflections : refractions) += 1;
+            }
+        }
+    }
+    EXPECT_GT(reflections, 100);
+    EXPECT_GT(refractions, 100);
+}
+
 TEST(ClosedFormInterface, SmoothDielectricHasNoNonDeltaValue) {
     const Stack stack = one_interface({{"type", "dielectric"}, {"roughness", 0}}, 1.0, 1.5);
     for (const Pair& p : kDielectricPairs) expect_eval(stack, p, Spectrum(0.0), "smooth dielectric");
