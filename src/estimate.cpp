@@ -1,5 +1,5 @@
 // Parallel Monte Carlo drivers. Work is cut into fixed chunks, each with its
-// own PCG32 stream, and the chunk results are merged in chunk order, so the
+// own PCG stream, and the chunk results are merged in chunk order, so the
 // answer depends on the seed alone, never on the thread count.
 #include <atomic>
 #include <chrono>

@@ -1,5 +1,6 @@
-// PCG32 random number generator (O'Neill 2014): small state, fast, and
-// independent streams, so every thread and every chunk owns its own generator.
+// PCG random number generator (O'Neill 2014), 64-bit state and output (RXS M
+// XS): small state, fast, and independent streams (the LCG's increment), so
+// every thread and every chunk owns its own generator.
 #pragma once
 
 #include <cstdint>
@@ -21,23 +22,23 @@ public:
         state_ += seed;
         next_u32();
     }
-    std::uint32_t next_u32() {
+    /// 64 random bits: one step of the 64-bit LCG with PCG's RXS M XS output
+    /// permutation (O'Neill 2014). A double then costs one step, not two.
+    std::uint64_t next_u64() {
         const std::uint64_t old = state_;
         state_ = old * 6364136223846793005ULL + inc_;
-        const auto xorshifted = static_cast<std::uint32_t>(((old >> 18u) ^ old) >> 27u);
-        const auto rot = static_cast<std::uint32_t>(old >> 59u);
-        return (xorshifted >> rot) | (xorshifted << ((~rot + 1u) & 31u));
+        const std::uint64_t word = ((old >> ((old >> 59u) + 5u)) ^ old) * 12605985483714917081ULL;
+        return (word >> 43u) ^ word;
     }
-    /// Uniform double in [0, 1) with 53 random bits, or the next value of
-    /// a prefix (set_prefix).
+    std::uint32_t next_u32() { return static_cast<std::uint32_t>(next_u64() >> 32); }
+    /// Uniform double in [0, 1) with 53 random bits (the top 53 of one
+    /// step), or the next value of a prefix (set_prefix).
     double next() {
         if (prefix_left_ > 0) {
             --prefix_left_;
             return *prefix_++;
         }
-        const std::uint64_t hi = next_u32() >> 5;   // 27 bits
-        const std::uint64_t lo = next_u32() >> 6;   // 26 bits
-        return double((hi << 26) | lo) * (1.0 / 9007199254740992.0);
+        return double(next_u64() >> 11) * (1.0 / 9007199254740992.0);
     }
     double operator()() { return next(); }
 

@@ -37,7 +37,7 @@ private:
     std::size_t size_, pos_ = 0;
 };
 
-/// Uniforms from a seeded PCG32.
+/// Uniforms from a seeded PCG stream.
 class RngSource {
 public:
     explicit RngSource(std::uint64_t seed, std::uint64_t stream = 7) : rng_(seed, stream) {}

@@ -66,7 +66,7 @@ Estimate run_eval(const Stack& stack, const Vec3& wi, const Vec3& wo, std::uint6
 AlbedoEstimate run_albedo(const Stack& stack, const Vec3& wi, std::uint64_t samples, std::uint64_t seed = 12345);
 
 /// Mean and standard error of `samples` draws of sample(rng) -> Spectrum, in
-/// parallel chunks with one PCG32 stream each, merged in chunk order: the
+/// parallel chunks with one PCG stream each, merged in chunk order: the
 /// result depends on the seed only. For tests that need their own estimator.
 template <class SampleFn>
 Measured monte_carlo(std::uint64_t samples, std::uint64_t seed, SampleFn sample) {
