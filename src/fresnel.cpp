@@ -10,13 +10,17 @@ double fresnel_dielectric(double cos_i, double eta) {
     cos_i = std::clamp(cos_i, -1.0, 1.0);
     if (cos_i < 0) { eta = 1.0 / eta; cos_i = -cos_i; }
     if (eta == 1.0) return 0.0;
-    const double sin2_t = (1.0 - cos_i * cos_i) / (eta * eta);
-    if (sin2_t >= 1.0) return 1.0;
-    const double cos_t = std::sqrt(1.0 - sin2_t);
-    // r_par = a / b and r_perp = c / d, summed over one division (the walk's
-    // hot path: every microfacet event of a dielectric evaluates this).
-    const double a = eta * cos_i - cos_t, b = eta * cos_i + cos_t;
-    const double c = cos_i - eta * cos_t, d = cos_i + eta * cos_t;
+    // With g = eta cos_t = sqrt(eta^2 - 1 + cos_i^2) (g^2 <= 0: total internal
+    // reflection), r_par = (eta^2 cos_i - g) / (eta^2 cos_i + g) and r_perp =
+    // (cos_i - g) / (cos_i + g): one square root and, summing the two ratios
+    // over a common denominator, one division (the walk's hot path: every
+    // microfacet event of a dielectric evaluates this).
+    const double e2 = eta * eta;
+    const double g2 = e2 - 1.0 + cos_i * cos_i;
+    if (g2 <= 0) return 1.0;
+    const double g = std::sqrt(g2);
+    const double a = e2 * cos_i - g, b = e2 * cos_i + g;
+    const double c = cos_i - g, d = cos_i + g;
     const double b2 = b * b, d2 = d * d;
     return 0.5 * (a * a * d2 + c * c * b2) / (b2 * d2);
 }
