@@ -1,6 +1,8 @@
 // MDL measured BSDF files: reader, writer and bake (docs/interchange.md).
 #include "strata/mbsdf.h"
 
+#include "strata/atomic_file.h"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -296,24 +298,10 @@ std::string serialize_mbsdf(const Mbsdf& m) {
 }
 
 void write_mbsdf(const std::string& path, const Mbsdf& m) {
-    const std::string bytes = serialize_mbsdf(m);
-    // A temporary file beside the target, renamed over it once complete.
-    const std::string tmp = path + ".tmp" + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count());
-    {
-        std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-        if (!f) throw MbsdfError(fmt::format("{}: cannot write", path));
-        f.write(bytes.data(), std::streamsize(bytes.size()));
-        f.close();
-        if (!f) {
-            std::remove(tmp.c_str());
-            throw MbsdfError(fmt::format("{}: write failed", path));
-        }
-    }
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) {
-        std::remove(tmp.c_str());
-        throw MbsdfError(fmt::format("{}: cannot write: {}", path, ec.message()));
+    try {
+        write_file_atomically(path, serialize_mbsdf(m));
+    } catch (const std::runtime_error& e) {
+        throw MbsdfError(e.what());
     }
 }
 

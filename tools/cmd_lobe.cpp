@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "cli_common.h"
+#include "strata/atomic_file.h"
 #include "strata/constants.h"
 #include "strata/preview/lobe.h"
 #include "strata/preview/material_point.h"
@@ -64,8 +65,7 @@ void run_lobe(const LobeArgs& a) {
     write_png(a.output, lobe_picture(d, s.wi, LobeStyle{a.scale == "log", a.decades, a.false_colour}, title), true);
     if (!a.csv.empty()) {
         // Per-pixel values, for checks against `strata eval`.
-        const std::string tmp = a.csv + ".tmp";
-        {
+        write_atomically(a.csv, [&](const std::string& tmp) {
             std::ofstream out(tmp);
             out << "hemisphere,px,py,theta_deg,phi_deg,value,stderr,r,g,b\n";
             for (int h = 0; h < 2; ++h)
@@ -82,9 +82,9 @@ void run_lobe(const LobeArgs& a) {
                                            std::atan2(wo.y, wo.x) * 180 / kPi, d.value[h][i], d.stderr_[h][i], c[0],
                                            c[1], c[2 % kChannels]);
                     }
+            out.close();
             if (!out) throw std::runtime_error(a.csv + ": cannot write");
-        }
-        std::rename(tmp.c_str(), a.csv.c_str());
+        });
     }
     if (a.json) {
         nlohmann::json j = {{"max", d.max_value}, {"resolution", d.resolution}, {"spp", s.spp},

@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "cli_common.h"
+#include "strata/atomic_file.h"
 #include "strata/constants.h"
 #include "strata/preview/material_point.h"
 #include "strata/preview/slice.h"
@@ -85,13 +86,7 @@ void run_slice(const SliceArgs& a) {
     }
     // Without --csv the plot reads a temporary CSV next to it, removed afterwards.
     const std::string csv = a.csv.empty() ? a.plot + ".slice.csv" : a.csv;
-    const std::string tmp = csv + ".tmp";
-    {
-        std::ofstream f(tmp);
-        f << out.str();
-        if (!f) throw std::runtime_error(csv + ": cannot write");
-    }
-    if (std::rename(tmp.c_str(), csv.c_str()) != 0) throw std::runtime_error(csv + ": cannot write");
+    write_file_atomically(csv, out.str());
     bool plotted = false;
     if (!a.plot.empty()) {
         // The source tree's script, or the installed copy once the tree is gone.

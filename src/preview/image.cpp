@@ -1,7 +1,8 @@
 #include "strata/preview/image.h"
 
+#include "strata/atomic_file.h"
+
 #include <png.h>
-#include <unistd.h>
 
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
@@ -20,29 +21,6 @@
 namespace strata::preview {
 
 namespace {
-
-// Write through "<path>.tmp-<pid>" then rename, so readers never see half a file.
-template <class Writer>
-void write_atomically(const std::string& path, Writer writer) {
-    namespace fs = std::filesystem;
-    const fs::path target(path);
-    if (!target.parent_path().empty() && !fs::is_directory(target.parent_path()))
-        throw std::runtime_error(path + ": the folder does not exist");
-    const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
-    try {
-        writer(tmp);
-    } catch (...) {
-        std::error_code ec;
-        fs::remove(tmp, ec);
-        throw;
-    }
-    std::error_code ec;
-    fs::rename(tmp, target, ec);
-    if (ec) {
-        fs::remove(tmp, ec);
-        throw std::runtime_error(path + ": cannot write (" + ec.message() + ")");
-    }
-}
 
 std::string lower_extension(const std::string& path) {
     std::string e = std::filesystem::path(path).extension().string();
