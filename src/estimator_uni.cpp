@@ -434,7 +434,12 @@ Spectrum walk_with_nee(const Stack& stack, const Vec3& w_start, const Vec3& w_ta
     UniEstimator est(stack, w_target, mode, nee_chain, hit_chain, light, sampled);
     if (n > 1) est.prepare(rng);
     const WalkPurpose purpose = sampled ? WalkPurpose::Sample : WalkPurpose::Estimate;
-    random_walk(stack, w_start, mode, purpose, rng, opt, opt.safety_cap, diag, est);
+    // An estimate keeps roulette's survivors at the threshold: its variance
+    // per sample fell 2-4x on the reference stacks for 5-30% more vertices
+    // (docs/unidirectional.md, "Russian roulette"). The renderer's shared
+    // walk keeps the classic rule, whose shorter walks it pays per sample.
+    random_walk(stack, w_start, mode, purpose, rng, opt, opt.safety_cap, diag, est, nullptr,
+                sampled ? kClassicSurvivor : kThresholdSurvivor);
     if (diag) {
         diag->vertices += std::uint64_t(est.light_events());
         diag->connections += est.light_connections;

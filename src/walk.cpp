@@ -147,17 +147,17 @@ double delta_lobe_probability(const Interface& I, const Vec3& wo, const Vec3& wi
     return s->pdf;
 }
 
-bool russian_roulette(Spectrum& beta, int depth, Rng& rng) {
+bool russian_roulette(Spectrum& beta, int depth, Rng& rng, double survivor) {
     const double m = beta.max();
-    if (depth < 4 || m >= 0.25) return true;
-    const double q = std::max(0.0, 1.0 - m);
-    if (rng.next() < q) return false;
-    beta /= 1.0 - q;
+    if (depth < 4 || m >= kRouletteThreshold) return true;
+    const double p = std::min(1.0, m / std::max(survivor, kRouletteThreshold));  // survival probability
+    if (rng.next() < 1.0 - p) return false;
+    beta /= p;
     return true;
 }
 
 bool walk_continues(Spectrum& beta, std::uint32_t depth, std::uint32_t cap, const WalkOptions& opt, Rng& rng,
-                    Diagnostics* diag) {
+                    Diagnostics* diag, double survivor) {
     if (opt.max_depth > 0 && depth >= std::uint32_t(opt.max_depth)) {
         if (diag) ++diag->depth_limited;
         return false;
@@ -166,7 +166,7 @@ bool walk_continues(Spectrum& beta, std::uint32_t depth, std::uint32_t cap, cons
         if (diag) ++diag->safety_capped;
         return false;
     }
-    return !opt.russian_roulette || russian_roulette(beta, int(depth), rng);
+    return !opt.russian_roulette || russian_roulette(beta, int(depth), rng, survivor);
 }
 
 }  // namespace strata

@@ -161,26 +161,41 @@ struct EntranceSample {
     double uc = 0, u1 = 0, u2 = 0;
 };
 
+/// `survivor`: the throughput a walk carries on after surviving Russian
+/// roulette (russian_roulette below).
 template <class Visitor>
 void random_walk(const Stack& stack, const Vec3& w_start, TransportMode mode, WalkPurpose purpose, Rng& rng,
                  const WalkOptions& opt, std::uint32_t cap, Diagnostics* diag, Visitor& visitor,
-                 const EntranceSample* entrance = nullptr);
+                 const EntranceSample* entrance = nullptr, double survivor = 1.0);
 
-/// Russian roulette on the throughput; returns false when the walk dies.
-bool russian_roulette(Spectrum& beta, int depth, Rng& rng);
+/// Russian roulette starts after four vertices, when the throughput's
+/// largest channel falls below this.
+inline constexpr double kRouletteThreshold = 0.25;
+/// Survivor weights: the classic rule (survive with probability max(beta),
+/// carry 1 on), and the one that keeps survivors at the threshold (survive
+/// with probability max(beta) / kRouletteThreshold): longer walks, far
+/// smaller weights (docs/unidirectional.md, "Russian roulette").
+inline constexpr double kClassicSurvivor = 1.0;
+inline constexpr double kThresholdSurvivor = kRouletteThreshold;
+
+/// Russian roulette on the throughput: below kRouletteThreshold the walk
+/// survives with probability max(beta) / survivor (survivor >=
+/// kRouletteThreshold) and beta is divided by it. Returns false when the
+/// walk dies. Unbiased for any survivor.
+bool russian_roulette(Spectrum& beta, int depth, Rng& rng, double survivor = kClassicSurvivor);
 
 /// Whether a walk that has made `depth` vertices goes on: the optional
 /// max_depth, the safety cap `cap` (both counted in diag when they stop it)
 /// and Russian roulette, in that order. Every walk ends through here.
 bool walk_continues(Spectrum& beta, std::uint32_t depth, std::uint32_t cap, const WalkOptions& opt, Rng& rng,
-                    Diagnostics* diag);
+                    Diagnostics* diag, double survivor = kClassicSurvivor);
 
 // ------------------------------------------------------------------ the walk
 
 template <class Visitor>
 void random_walk(const Stack& stack, const Vec3& w_start, TransportMode mode, WalkPurpose purpose, Rng& rng,
                  const WalkOptions& opt, std::uint32_t cap, Diagnostics* diag, Visitor& visitor,
-                 const EntranceSample* entrance) {
+                 const EntranceSample* entrance, double survivor) {
     const int n = stack.num_interfaces();
     const bool estimate = purpose == WalkPurpose::Estimate;
     if (diag) ++diag->walks;
@@ -219,7 +234,7 @@ void random_walk(const Stack& stack, const Vec3& w_start, TransportMode mode, Wa
         visitor.scattered(v, s);
         if (s.slab < 0 || s.beta.is_black()) return;
         Spectrum beta = s.beta;
-        if (!walk_continues(beta, depth, cap, opt, rng, diag)) return;
+        if (!walk_continues(beta, depth, cap, opt, rng, diag, survivor)) return;
         const Flight fl = sample_flight(stack, s.slab, v.z, s.w_out, rng, spectral);
         if (fl.kind == Flight::Kind::Lost) return;
         v.beta = beta * fl.weight;

@@ -5,6 +5,8 @@
 // chains of glossy events once made its samples heavy-tailed, pinned here by
 // their relative variances). The decisive cases below differ by 1.5x to 5x
 // in efficiency or more, away from the threshold (1.1).
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -42,21 +44,33 @@ const char* kGlossyBase = R"({"layers": [
     {"type": "medium", "ior": 1.5, "thickness": 1, "sigma_t": 0},
     {"type": "conductor", "eta": [0.2, 0.9, 1.1], "k": [3.9, 2.4, 2.2], "roughness": 0.02}]})";
 
-// The smooth plastic example (a smooth coat over a Lambertian base): with
-// both estimators by RQMC (docs/rqmc.md) bdpt is the more efficient at every
-// pilot pair, 1.2-2.7x measured (2-core AMD VM), 2.0x by the pilots.
+// bdpt wins where its relative variance times its work per sample is the
+// lower one: the rule (compare_pilots) on two pilots made up to differ only
+// there, then the whole choice on a stack with the threshold below its
+// measured ratio.
 //
-// Until RQMC, the case pinned here was smooth layers around a rough interface
-// seen through the stack (smooth|absorb|rough0.3|clear|smooth>1.33, 4.5x by
-// the pilots then). RQMC cuts uni's relative variance there 26x in
-// reflection (30/50 degrees: 0.338 to 0.0129) and bdpt's 2x, so that pair now
-// goes to uni by 3x while bdpt keeps 2x through the stack: no decisive case
-// for either estimator any more (the pilots give 0.24, uni).
+// Until 2026-12-24 the smooth plastic example was pinned here (2.0x by the
+// pilots). Russian roulette's survivors at the threshold in uni's estimates
+// (docs/unidirectional.md, "Russian roulette") cut uni's variance 2-3x on
+// such stacks and no example or tested stack is a decisive case for bdpt any
+// more: the pilots give 0.08-0.55 on the examples (the plastic 0.55), 1.05
+// on smooth|absorb|rough0.3|clear|smooth>1.33.
 TEST(MethodChoice, PicksBdptWhereItIsClearlyMoreEfficient) {
-    const MethodChoice c = choose_method(example("plastic.json"));
+    Estimate u, b;
+    u.samples = b.samples = 4096;
+    u.mean = b.mean = Spectrum(0.5);
+    u.diag.vertices = b.diag.vertices = 4 * 4096;  // equal work per sample...
+    u.stderr_ = Spectrum(0.5 * std::sqrt(1.0 / 4096));  // ...relative variance 1 against 0.01
+    b.stderr_ = Spectrum(0.05 * std::sqrt(1.0 / 4096));
+    const PilotComparison cmp = compare_pilots(u, b);
+    EXPECT_FALSE(cmp.disagree);
+    EXPECT_GT(cmp.log_gain, std::log(10.0));  // bdpt ahead: 100x the variance, bdpt's vertices ~3x dearer
+    EXPECT_LT(compare_pilots(b, u).log_gain, -std::log(10.0));  // and the other way round
+    const MethodChoice c = choose_method(example("plastic.json"), 0.3);
+    EXPECT_GT(c.bdpt_over_uni, 0.3);
     EXPECT_EQ(c.method, Method::Bdpt);
-    EXPECT_GT(c.bdpt_over_uni, 1.5);
     EXPECT_EQ(c.diag.disagreements, 0u);
+    EXPECT_EQ(choose_method(example("plastic.json")).method, Method::Uni);  // the default threshold
 }
 
 Stack test_material(const std::string& name) {
