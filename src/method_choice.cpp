@@ -1,12 +1,14 @@
 // Choosing between the unidirectional and the bidirectional estimator per
 // stack (issue 3: bdpt is the default wherever it is the more efficient).
 //
-// Which one wins depends on the stack far more than on the directions: uni
-// is 2-4x more efficient on rough coats, diffuse bases, thick media and (with
-// its light subpath of interface events, docs/unidirectional.md) most glossy
-// stacks, while bdpt wins on a few stacks of smooth layers around a rough
-// interface and on thick bright media. The pilot measures that directly
-// instead of guessing it from roughness values.
+// Which one wins depends on the stack far more than on the directions. Since
+// uni's estimates keep roulette's survivors at the threshold
+// (docs/unidirectional.md, "Russian roulette") uni is the more efficient on
+// every example and benchmark stack (by 1.17x on the smooth plastic, the
+// closest); before, bdpt won on smooth coats over diffuse bases and a few
+// stacks of smooth layers around a rough interface. The pilot measures that
+// directly instead of guessing it from roughness values, so a stack where
+// bdpt wins still gets it.
 #include <algorithm>
 #include <cmath>
 #include <vector>
