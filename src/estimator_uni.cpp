@@ -435,9 +435,9 @@ Spectrum walk_with_nee(const Stack& stack, const Vec3& w_start, const Vec3& w_ta
     if (n > 1) est.prepare(rng);
     const WalkPurpose purpose = sampled ? WalkPurpose::Sample : WalkPurpose::Estimate;
     // An estimate keeps roulette's survivors at the threshold: its variance
-    // per sample fell 2-4x on the reference stacks for 5-30% more vertices
-    // (docs/unidirectional.md, "Russian roulette"). The renderer's shared
-    // walk keeps the classic rule, whose shorter walks it pays per sample.
+    // per sample fell 2-2.7x on M1, M2, M4 and the glossy base (M3 level)
+    // for 0-30% more time (docs/unidirectional.md, "Russian roulette"). The
+    // renderer's shared walk keeps the classic rule: it pays per sample.
     random_walk(stack, w_start, mode, purpose, rng, opt, opt.safety_cap, diag, est, nullptr,
                 sampled ? kClassicSurvivor : kThresholdSurvivor);
     if (diag) {
