@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "cli_common.h"
+#include "render_options.h"
 #include "strata/atomic_file.h"
 #include "strata/constants.h"
 #include "strata/preview/lobe.h"
@@ -46,7 +47,7 @@ void run_lobe(const LobeArgs& a) {
     if (a.scale != "log" && a.scale != "linear")
         throw UsageError(fmt::format("--scale: expected log or linear, got \"{}\"", a.scale));
     if (!(a.decades > 0 && a.decades <= 12)) throw UsageError("--decades: expected a number in (0, 12]");
-    if (a.output.size() < 4 || a.output.substr(a.output.size() - 4) != ".png")
+    if (!has_png_extension(a.output))
         throw UsageError(fmt::format("-o: expected a file ending in .png, got \"{}\"", a.output));
     const Stack stack = load_stack_at(a.material, uv_option(a.uv));
     s.method = resolve_method(method, stack);

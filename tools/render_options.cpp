@@ -1,6 +1,9 @@
 #include "render_options.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <memory>
 
 #include <fmt/format.h>
@@ -160,8 +163,10 @@ nlohmann::json render_json(const RenderSetup& setup, const RenderOptions& o, con
 }
 
 bool has_png_extension(const std::string& path) {
-    const auto ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
-    return ext == ".png" || ext == ".PNG";
+    // Any case, as the EXR check (preview/image.h): .png, .PNG, .Png.
+    std::string ext = std::filesystem::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return ext == ".png";
 }
 
 std::string frame_path(const std::string& path, int k, int n) {

@@ -190,4 +190,24 @@ TEST(RenderCommand, JsonSummaryAndBadInput) {
     EXPECT_NE(o.out.find("/no/such.hdr"), std::string::npos) << o.out;
 }
 
+// An image's extension is read in any case, by every command that writes a
+// PNG (render and lobe accepted different spellings before).
+TEST(ImageCommands, PngExtensionInAnyCase) {
+    const fs::path d = tmpdir();
+    for (const char* name : {"a.PNG", "b.Png"}) {
+        const std::string png = (d / name).string();
+        Output o = run("render '" + example("plastic.json") + "' -o '" + png + "' --size 8x8 --spp 1");
+        EXPECT_EQ(o.rc, 0) << name << ": " << o.out;
+        int w = 0, h = 0;
+        EXPECT_TRUE(is_png(png, w, h)) << name;
+        const std::string lobe = (d / (std::string("lobe-") + name)).string();
+        o = run("lobe '" + example("plastic.json") + "' --wi 30 -o '" + lobe + "' --res 8 --spp 4");
+        EXPECT_EQ(o.rc, 0) << name << ": " << o.out;
+        EXPECT_TRUE(is_png(lobe, w, h)) << name;
+    }
+    const Output o = run("lobe '" + example("plastic.json") + "' --wi 30 -o '" + (d / "c.jpg").string() + "' --res 8");
+    EXPECT_EQ(o.rc, 2);
+    EXPECT_NE(o.out.find(".png"), std::string::npos) << o.out;
+}
+
 }  // namespace
