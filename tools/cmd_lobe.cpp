@@ -8,9 +8,9 @@
 #include <fmt/format.h>
 
 #include "cli_common.h"
-#include "render_options.h"
 #include "strata/atomic_file.h"
 #include "strata/constants.h"
+#include "strata/preview/image.h"
 #include "strata/preview/lobe.h"
 #include "strata/preview/material_point.h"
 

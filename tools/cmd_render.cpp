@@ -10,6 +10,7 @@
 #include "render_options.h"
 #include "strata/constants.h"
 #include "strata/material_io.h"
+#include "strata/preview/image.h"
 
 namespace strata::cli {
 

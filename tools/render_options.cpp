@@ -1,9 +1,6 @@
 #include "render_options.h"
 
-#include <algorithm>
-#include <cctype>
 #include <cmath>
-#include <filesystem>
 #include <memory>
 
 #include <fmt/format.h>
@@ -160,13 +157,6 @@ nlohmann::json render_json(const RenderSetup& setup, const RenderOptions& o, con
             {"pilot_spp", s.noise > 0 ? std::min(s.pilot_spp, s.spp) : 0},
             {"converged_fraction", st.converged_fraction},
             {"textured", material.textured()}};
-}
-
-bool has_png_extension(const std::string& path) {
-    // Any case, as the EXR check (preview/image.h): .png, .PNG, .Png.
-    std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    return ext == ".png";
 }
 
 std::string frame_path(const std::string& path, int k, int n) {

@@ -54,9 +54,6 @@ MaterialRender render_material(const RenderSetup& setup, const MaterialTemplate&
 nlohmann::json render_json(const RenderSetup& setup, const RenderOptions& o, const MaterialRender& r,
                            const MaterialTemplate& material);
 
-/// Whether an output path ends in .png or .PNG (the PNGs render and sheet write).
-bool has_png_extension(const std::string& path);
-
 /// "-o out.png" for frame k of n: out_000.png (digits: enough for n).
 std::string frame_path(const std::string& path, int k, int n);
 

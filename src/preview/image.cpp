@@ -38,6 +38,7 @@ unsigned char to_srgb8(double v) {
 }
 
 bool has_exr_extension(const std::string& path) { return lower_extension(path) == ".exr"; }
+bool has_png_extension(const std::string& path) { return lower_extension(path) == ".png"; }
 
 namespace {
 void write_png_bytes(const std::string& path, const Image& img, const std::vector<unsigned char>& bytes) {

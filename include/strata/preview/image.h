@@ -46,5 +46,7 @@ Image read_environment_image(const std::string& path);
 
 /// True when the path's extension is .exr (case-insensitive).
 bool has_exr_extension(const std::string& path);
+/// True when the path's extension is .png (case-insensitive).
+bool has_png_extension(const std::string& path);
 
 }  // namespace strata::preview
