@@ -118,9 +118,9 @@ Vec3 MicrofacetDistribution::sample_visible_from(const Vec3& w_in, double u1, do
     return normalize(Vec3(ax_ * n.x, ay_ * n.y, std::max(1e-12, n.z)));
 }
 
-double MicrofacetDistribution::D_visible_from(const Vec3& w, const Vec3& m) const {
+double MicrofacetDistribution::D_visible_from(const Vec3& w, const Vec3& m, double lambda_signed) const {
     const double c = dot(w, m);
-    const double projected = (1.0 + Lambda_signed(w)) * w.z;  // Lambda(-w) |w.z| below the horizon
+    const double projected = (1.0 + lambda_signed) * w.z;  // Lambda(-w) |w.z| below the horizon
     if (!(c > 0) || !(projected > 0)) return 0;
     return c * D(m) / projected;
 }

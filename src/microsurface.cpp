@@ -70,17 +70,12 @@ Vec3 scatter(const Facets& f, State& s, const Vec3& wi, const Vec3& m, double u,
 // lambda_wi is Lambda_signed(wi), which the walk already has.
 Spectrum scatter_density(const MicrofacetDistribution& D, const Facets& f, int side, const Vec3& wi, double lambda_wi,
                          const Vec3& wt) {
-    // D.D_visible_from(wi, m), from the Lambda given.
-    auto visible = [&](const Vec3& m) {
-        const double c = dot(wi, m), projected = (1.0 + lambda_wi) * wi.z;
-        return c > 0 && projected > 0 ? c * D.D(m) / projected : 0.0;
-    };
     if (wt.z > 0 || !f.dielectric) {
         if (!(wt.z > 0)) return Spectrum(0.0);
         const Vec3 m = normalize(wi + wt);
         if (!(m.z > 0)) return Spectrum(0.0);
         const double c = dot(wi, m);
-        const double p = visible(m) / (4.0 * c);
+        const double p = D.D_visible_from(wi, m, lambda_wi) / (4.0 * c);
         if (!(p > 0)) return Spectrum(0.0);
         if (!f.dielectric) return fresnel_conductor(c, f.eta, f.k) * p;
         return Spectrum(p * fresnel_dielectric(c, eta_from(f, side)));
@@ -92,7 +87,7 @@ Spectrum scatter_density(const MicrofacetDistribution& D, const Facets& f, int s
     if (!(ci > 0) || !(ct < 0)) return Spectrum(0.0);
     const double F = fresnel_dielectric(ci, eta);
     const double jacobian = sqr(eta) * -ct / sqr(ci + eta * ct);
-    return Spectrum(visible(m) * (1.0 - F) * jacobian);
+    return Spectrum(D.D_visible_from(wi, m, lambda_wi) * (1.0 - F) * jacobian);
 }
 
 // The walk, shared by sample() and estimate(): from wo (BSDF direction)
@@ -138,7 +133,11 @@ bool walk(const MicrofacetDistribution& D, const Facets& f, const Vec3& wo, doub
 }  // namespace
 
 double escape_probability(const MicrofacetDistribution& D, const Vec3& w, double h) {
-    return w.z > 0 ? std::pow(height_cdf(h), D.Lambda(w)) : 0.0;
+    return escape_probability_from(D.Lambda(w), w, h);
+}
+
+double escape_probability_from(double lambda, const Vec3& w, double h) {
+    return w.z > 0 ? std::pow(height_cdf(h), lambda) : 0.0;
 }
 
 double sample_height(const MicrofacetDistribution& D, const Vec3& w, double h, double u) {
@@ -196,8 +195,8 @@ Spectrum estimate(const MicrofacetDistribution& D, const Facets& facets, const V
         if (p.is_black()) return;
         // Escaping along wt: from this side (reflection) or, refracted, from
         // the other side's frame, where wt and the height are negated.
-        const double h = wt.z > 0 ? st.h : -st.h;
-        const double esc = wt.z != 0 ? std::pow(height_cdf(h), lambda_target) : 0.0;
+        const double esc = wt.z > 0 ? escape_probability_from(lambda_target, wt, st.h)
+                                    : escape_probability_from(lambda_target, -wt, -st.h);
         sum += st.energy * p * esc;
     });
     return sum.is_finite() ? sum : Spectrum(0.0);

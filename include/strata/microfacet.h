@@ -60,7 +60,9 @@ public:
     /// -1 - Lambda(-w) for w.z < 0 (the ray is certain to meet the surface).
     double Lambda_signed(const Vec3& w) const { return w.z > 0 ? Lambda(w) : -1.0 - Lambda(w); }
     /// Density of sample_visible_from(w, ., .) at m (0 when m is not visible from w).
-    double D_visible_from(const Vec3& w, const Vec3& m) const;
+    double D_visible_from(const Vec3& w, const Vec3& m) const { return D_visible_from(w, m, Lambda_signed(w)); }
+    /// The same from lambda_signed = Lambda_signed(w), for a caller that has it.
+    double D_visible_from(const Vec3& w, const Vec3& m, double lambda_signed) const;
 
 private:
     Distribution type_ = Distribution::GGX;

@@ -62,6 +62,8 @@ inline constexpr double kAbove = 2.0;
 /// Probability that a ray at height h heading along w (w.z > 0, up) leaves
 /// without meeting the microsurface again: C1(h)^Lambda(w).
 double escape_probability(const MicrofacetDistribution& D, const Vec3& w, double h);
+/// The same from lambda = Lambda(w).
+double escape_probability_from(double lambda, const Vec3& w, double h);
 
 /// The height at which a ray from height h along w next meets the
 /// microsurface, or +infinity when it escapes (only possible heading up).
